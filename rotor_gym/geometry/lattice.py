@@ -1,0 +1,91 @@
+"""Katz-Plotkin vortex-ring lattice on the camber surface of each blade.
+
+For panel (i, j) (i chordwise from the leading edge, j spanwise from the root) of a blade
+cut into N_c x N_s panels:
+- the ring's leading segment lies at the panel's quarter chord, so ring nodes sit a quarter
+  panel chord behind the panel nodes and the last ring row ends a quarter panel behind the
+  trailing edge (Katz & Plotkin sec. 12.3);
+- the collocation point is at the panel's three-quarter chord, mid-span;
+- the normal comes from the panel diagonals and points to the lifting side;
+- the ring orientation is (i,j) -> (i,j+1) -> (i+1,j+1) -> (i+1,j): a positive
+  circulation lifts.
+Pitch rotates each section about its quarter-chord (feathering) axis; precone then tilts
+the blade about e_psi; the azimuth rotation is applied by the solver.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _checks
+from .rotor import SPACINGS
+
+
+@dataclass(frozen=True)
+class LocalLattice:
+    """One blade at azimuth 0, hub at the origin (all arrays float64)."""
+
+    ring_nodes: np.ndarray  # (N_c+1, N_s+1, 3)
+    panel_nodes: np.ndarray  # (N_c+1, N_s+1, 3) geometric panel corners
+    collocation: np.ndarray  # (N_c, N_s, 3)
+    normals: np.ndarray  # (N_c, N_s, 3) unit, lifting side
+    areas: np.ndarray  # (N_c, N_s)
+    span_nodes_m: np.ndarray  # (N_s+1,)
+    strip_r_m: np.ndarray  # (N_s,) strip mid radius
+    strip_width_m: np.ndarray  # (N_s,)
+    strip_chord_m: np.ndarray  # (N_s,)
+
+
+def _section_points(surface, r, xi, collective_deg):
+    """Points of the camber surface at radii r (n_r,) and chord fractions xi (n_xi,)."""
+    r = np.asarray(r, dtype=float)
+    xi = np.asarray(xi, dtype=float)
+    chord = surface.chord_at_m(r)[None, :]
+    theta = np.radians(surface.pitch_at_deg(r, collective_deg))[None, :]
+    d = (xi[:, None] - 0.25) * chord  # along the chord, towards the trailing edge
+    zc = surface.camber_z_over_c(xi)[:, None] * chord
+    y0 = -d  # the chord runs towards -e_psi
+    z0 = zc
+    y = y0 * np.cos(theta) - z0 * np.sin(theta)
+    z = y0 * np.sin(theta) + z0 * np.cos(theta)
+    x = np.broadcast_to(r[None, :], y.shape)
+    beta = np.radians(surface.precone_deg)
+    xp = x * np.cos(beta) - z * np.sin(beta)
+    zp = x * np.sin(beta) + z * np.cos(beta)
+    return np.stack([xp, y, zp], axis=-1)
+
+
+def build_local_lattice(surface, n_chordwise: int, n_spanwise: int, spacing: str, collective_deg: float) -> LocalLattice:
+    _checks.integer("n_chordwise", n_chordwise, 1, 64)
+    _checks.integer("n_spanwise", n_spanwise, 1, 512)
+    _checks.choice("spanwise_spacing", spacing, SPACINGS)
+    r_nodes = surface.span_stations_m(n_spanwise, spacing)
+    xi_panel = np.linspace(0.0, 1.0, n_chordwise + 1)
+    xi_ring = xi_panel + 0.25 / n_chordwise
+    xi_col = (np.arange(n_chordwise) + 0.75) / n_chordwise
+    r_mid = 0.5 * (r_nodes[1:] + r_nodes[:-1])
+
+    panel_nodes = _section_points(surface, r_nodes, xi_panel, collective_deg)
+    ring_nodes = _section_points(surface, r_nodes, xi_ring, collective_deg)
+    collocation = _section_points(surface, r_mid, xi_col, collective_deg)
+
+    d1 = panel_nodes[1:, 1:] - panel_nodes[:-1, :-1]
+    d2 = panel_nodes[:-1, 1:] - panel_nodes[1:, :-1]
+    cross = np.cross(d1, d2)
+    norm = np.linalg.norm(cross, axis=-1)
+    normals = cross / norm[..., None]
+    # With the span along +e_r and the chord along -e_psi, d1 x d2 points to the lifting
+    # side, the side a positive ring circulation pushes the blade towards.
+    return LocalLattice(
+        ring_nodes=np.ascontiguousarray(ring_nodes),
+        panel_nodes=np.ascontiguousarray(panel_nodes),
+        collocation=np.ascontiguousarray(collocation),
+        normals=np.ascontiguousarray(normals),
+        areas=0.5 * norm,
+        span_nodes_m=r_nodes,
+        strip_r_m=r_mid,
+        strip_width_m=np.diff(r_nodes),
+        strip_chord_m=surface.chord_at_m(r_mid),
+    )

@@ -1,0 +1,153 @@
+"""Straight vortex segments with viscous cores (physics.md sec. 2), on many points.
+
+Segment from x1 to x2 with circulation G, point p; r0 = x2 - x1, r1 = p - x1, r2 = p - x2:
+
+    u = G/(4 pi) * K * (r1 x r2) * [r0 . (r1/|r1| - r2/|r2|)]
+
+with K = 1/|r1 x r2|^2 for the singular (Katz-Plotkin) segment, and for the cores
+- Lamb-Oseen:  K = alpha/(|r0|^2 rc^2) * S(x), x = alpha h^2/rc^2, S(x) = -expm1(-x)/x,
+  h = |r1 x r2|/|r0| (the product 'factor times singular' written without 0 * inf);
+- Vatistas n:  K = 1/(|r1 x r2|^(2n) + (rc |r0|)^(2n))^(1/n)  (n = 1 Scully).
+A point within eps*|r0| of an end point gets nothing from that segment; the singular
+segment also gives nothing within eps*|r0| of its line.
+
+Images in the ground plane z = 0 use the reflect-evaluate-reflect identity
+u_img(x) = R u(R x), R = diag(1, 1, -1), so no image geometry is stored.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+FOUR_PI = 4.0 * math.pi
+LAMB_OSEEN_ALPHA = 1.25643
+
+CORE_SINGULAR = 0
+CORE_LAMB_OSEEN = 1
+CORE_VATISTAS = 2
+
+CORE_MODELS = {"singular": CORE_SINGULAR, "lamb-oseen": CORE_LAMB_OSEEN, "vatistas": CORE_VATISTAS, "scully": CORE_VATISTAS}
+
+END_EPS = 1e-8
+
+
+@njit(cache=True, inline="always", fastmath=True)
+def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc, core, n_vat):
+    """Velocity (u, v, w) at p of one segment (physics.md sec. 2)."""
+    r0x = x2 - x1
+    r0y = y2 - y1
+    r0z = z2 - z1
+    r1x = px - x1
+    r1y = py - y1
+    r1z = pz - z1
+    r2x = px - x2
+    r2y = py - y2
+    r2z = pz - z2
+    l02 = r0x * r0x + r0y * r0y + r0z * r0z
+    n1 = math.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
+    n2 = math.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
+    eps = END_EPS * math.sqrt(l02)
+    if n1 < eps or n2 < eps or l02 == 0.0:
+        return 0.0, 0.0, 0.0
+    cx = r1y * r2z - r1z * r2y
+    cy = r1z * r2x - r1x * r2z
+    cz = r1x * r2y - r1y * r2x
+    c2 = cx * cx + cy * cy + cz * cz
+    if core == CORE_LAMB_OSEEN:
+        x = LAMB_OSEEN_ALPHA * c2 / (l02 * rc * rc)
+        if x < 1e-8:
+            s = 1.0 - 0.5 * x
+        else:
+            s = -math.expm1(-x) / x
+        k = LAMB_OSEEN_ALPHA / (l02 * rc * rc) * s
+    elif core == CORE_VATISTAS:
+        a = rc * rc * l02
+        if n_vat == 1.0:
+            k = 1.0 / (c2 + a)
+        elif n_vat == 2.0:
+            k = 1.0 / math.sqrt(c2 * c2 + a * a)
+        else:
+            k = 1.0 / (c2**n_vat + a**n_vat) ** (1.0 / n_vat)
+    else:
+        if c2 < (eps * eps) * l02:
+            return 0.0, 0.0, 0.0
+        k = 1.0 / c2
+    dot = r0x * (r1x / n1 - r2x / n2) + r0y * (r1y / n1 - r2y / n2) + r0z * (r1z / n1 - r2z / n2)
+    f = gamma / FOUR_PI * k * dot
+    return f * cx, f * cy, f * cz
+
+
+@njit(cache=True, parallel=True, fastmath=True)
+def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out):
+    """Add to out (M, 3) the velocity of S segments (x1, x2: (S, 3), gamma, rc: (S,)).
+
+    With ground=True the image system in z = 0 is added (reflect-evaluate-reflect).
+    """
+    m = targets.shape[0]
+    s = x1.shape[0]
+    for i in prange(m):
+        px = targets[i, 0]
+        py = targets[i, 1]
+        pz = targets[i, 2]
+        ux = 0.0
+        uy = 0.0
+        uz = 0.0
+        for j in range(s):
+            du, dv, dw = segment_kernel(px, py, pz, x1[j, 0], x1[j, 1], x1[j, 2], x2[j, 0], x2[j, 1], x2[j, 2], gamma[j], rc[j], core, n_vat)
+            ux += du
+            uy += dv
+            uz += dw
+        if ground:
+            for j in range(s):
+                du, dv, dw = segment_kernel(px, py, -pz, x1[j, 0], x1[j, 1], x1[j, 2], x2[j, 0], x2[j, 1], x2[j, 2], gamma[j], rc[j], core, n_vat)
+                ux += du
+                uy += dv
+                uz -= dw
+        out[i, 0] += ux
+        out[i, 1] += uy
+        out[i, 2] += uz
+
+
+@njit(cache=True, parallel=True, fastmath=True)
+def ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
+    """A[i, k] = normal velocity at points[i] of ring k of unit circulation (and its image).
+
+    rings: (K, 4, 3) corner nodes in circulation order.
+    """
+    m = points.shape[0]
+    nr = rings.shape[0]
+    a = np.zeros((m, nr))
+    for i in prange(m):
+        px = points[i, 0]
+        py = points[i, 1]
+        pz = points[i, 2]
+        nx = normals[i, 0]
+        ny = normals[i, 1]
+        nz = normals[i, 2]
+        for k in range(nr):
+            ux = 0.0
+            uy = 0.0
+            uz = 0.0
+            for e in range(4):
+                f = (e + 1) % 4
+                du, dv, dw = segment_kernel(px, py, pz, rings[k, e, 0], rings[k, e, 1], rings[k, e, 2], rings[k, f, 0], rings[k, f, 1], rings[k, f, 2], 1.0, rc, core, n_vat)
+                ux += du
+                uy += dv
+                uz += dw
+                if ground:
+                    du, dv, dw = segment_kernel(px, py, -pz, rings[k, e, 0], rings[k, e, 1], rings[k, e, 2], rings[k, f, 0], rings[k, f, 1], rings[k, f, 2], 1.0, rc, core, n_vat)
+                    ux += du
+                    uy += dv
+                    uz -= dw
+            a[i, k] = ux * nx + uy * ny + uz * nz
+    return a
+
+
+def core_code(name: str) -> int:
+    try:
+        return CORE_MODELS[name]
+    except KeyError:
+        raise ValueError(f"core model must be one of {sorted(CORE_MODELS)}, got {name!r}") from None

@@ -1,0 +1,162 @@
+"""Running a simulation for whole revolutions and collecting its result."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..theory.momentum import figure_of_merit
+
+
+@dataclass
+class SimulationResult:
+    """Outcome of `Simulation.run`; CT, CQ, CP, FM are means over the last revolution."""
+
+    rotor: str
+    collective_deg: float
+    revolutions: float
+    dpsi_deg: float
+    CT: float
+    CQ: float
+    CP: float
+    FM: float
+    CT_history: list
+    CQ_history: list
+    CT_last_rev_variation: float
+    thrust_n: float
+    torque_nm: float
+    power_w: float
+    spanwise: dict
+    tip_vortex: dict
+    n_particles: int
+    n_pruned: int
+    n_ground_removed: int
+    max_particle_speed_over_tip: float
+    height_over_R: float | None
+    climb_velocity_m_s: float
+    wall_time_s: float
+    settings: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def tip_vortex_path(sim, blade: int = 0) -> dict:
+    """Tip-vortex path of one blade: buffer tip nodes, then particles tagged at the tip.
+
+    Wake age in degrees; r/R from the shaft; z/R positive below the rotor plane.
+    """
+    R = sim.R
+    dpsi = math.degrees(sim.omega * sim.dt)
+    geo = sim.blade_geometry()
+    pts = [geo["ring_nodes"][blade, -1, -1]]
+    ages = [0.0]
+    for m in range(sim.wake_nodes.shape[1]):
+        pts.append(sim.wake_nodes[blade, m, -1])
+        ages.append((m + 1) * dpsi)
+    sel = (sim.p_blade == blade) & (sim.p_span == sim.ns - 1)
+    if np.any(sel):
+        page = (sim.step_index - sim.p_birth[sel] - 0.5) * dpsi
+        order = np.argsort(page)
+        pts.extend(sim.p_pos[:, sel].T[order])
+        ages.extend(page[order])
+    pts = np.asarray(pts)
+    return {
+        "wake_age_deg": [float(a) for a in ages],
+        "r_over_R": [float(v) for v in np.hypot(pts[:, 0], pts[:, 1]) / R],
+        "z_over_R": [float(v) for v in (sim.hub_z - pts[:, 2]) / R],
+    }
+
+
+def startup_collective(target_deg: float, step: int, ramp_steps: int) -> float:
+    """Collective during the start-up ramp: a cosine rise from 0 to the target.
+
+    An impulsive start sheds the whole bound circulation in one row; that starting vortex
+    rolls up into a ring of tightly packed, strongly stretched particles under the rotor,
+    which an explicit step at dpsi = 10 deg does not resolve. Spreading the start over a
+    revolution sheds the same total circulation over many rows.
+    """
+    if step >= ramp_steps:
+        return target_deg
+    return target_deg * 0.5 * (1.0 - math.cos(math.pi * (step + 1) / (ramp_steps + 1)))
+
+
+def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, progress: bool = False,
+                   callback=None) -> SimulationResult:
+    if not (isinstance(revolutions, (int, float)) and math.isfinite(revolutions) and 0 < revolutions <= 1000):
+        raise ValueError(f"revolutions must be in (0, 1000], got {revolutions!r}")
+    if not (isinstance(ramp_revolutions, (int, float)) and 0 <= ramp_revolutions <= revolutions):
+        raise ValueError(f"ramp_revolutions must be in [0, revolutions={revolutions}], got {ramp_revolutions!r}")
+    n_rev = sim.steps_per_revolution
+    n_steps = max(1, int(round(revolutions * n_rev)))
+    target = sim.collective_deg
+    ramp_steps = int(round(ramp_revolutions * n_rev)) if sim.step_index == 0 else 0
+    t0 = time.perf_counter()
+    ct, cq, thrust, torque, power = [], [], [], [], []
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n_steps, desc=f"{getattr(sim.rotor, 'name', 'rotor')}", unit="step", leave=False)
+    loads = None
+    try:
+        for i in range(n_steps):
+            if i < ramp_steps:
+                sim.set_controls(collective_deg=startup_collective(target, i, ramp_steps))
+                if i == 0:
+                    sim.prev_collective_deg = sim.collective_deg
+            elif i == ramp_steps:
+                sim.set_controls(collective_deg=target)
+            loads = sim.step()
+            ct.append(loads.CT)
+            cq.append(loads.CQ)
+            thrust.append(loads.thrust_n)
+            torque.append(loads.torque_nm)
+            power.append(loads.power_w)
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(CT=f"{loads.CT:.5f}", particles=sim.n_particles, refresh=False)
+            if callback is not None:
+                callback(sim, loads)
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - t0
+    last = slice(max(0, n_steps - n_rev), n_steps)
+    ct_l = np.asarray(ct[last])
+    CT = float(np.mean(ct_l))
+    CQ = float(np.mean(cq[last]))
+    variation = float((ct_l.max() - ct_l.min()) / abs(CT)) if CT != 0 else float("nan")
+    return SimulationResult(
+        rotor=getattr(sim.rotor, "name", "rotor"),
+        collective_deg=float(sim.collective_deg),
+        revolutions=float(revolutions),
+        dpsi_deg=float(math.degrees(sim.omega * sim.dt)),
+        CT=CT,
+        CQ=CQ,
+        CP=CQ,
+        FM=float(figure_of_merit(CT, CQ)),
+        CT_history=[float(v) for v in ct],
+        CQ_history=[float(v) for v in cq],
+        CT_last_rev_variation=variation,
+        thrust_n=float(np.mean(thrust[last])),
+        torque_nm=float(np.mean(torque[last])),
+        power_w=float(np.mean(power[last])),
+        spanwise={
+            "r_over_R": [float(v) for v in loads.strip_r_m / sim.R],
+            "cl": [float(v) for v in loads.strip_cl],
+            "gamma": [float(v) for v in loads.strip_gamma],
+        },
+        tip_vortex=tip_vortex_path(sim),
+        n_particles=int(sim.n_particles),
+        n_pruned=int(sim.n_pruned),
+        n_ground_removed=int(sim.n_ground_removed),
+        max_particle_speed_over_tip=float(sim.max_speed_over_tip),
+        height_over_R=(sim.hub_z / sim.R) if sim.ground else None,
+        climb_velocity_m_s=float(sim.climb_velocity_m_s),
+        wall_time_s=float(wall),
+        settings=asdict(sim.settings),
+    )

@@ -1,0 +1,97 @@
+"""Numerical settings of the unsteady vortex-lattice solver, with their physical reasons."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from .. import _checks
+from ..geometry.rotor import SPACINGS
+from ..kernels.segments import CORE_MODELS
+
+STRETCHING = ("transposed", "classic", "none")
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Discretisation and wake-model parameters.
+
+    Defaults and why (README, "Numerical parameters", shows the convergence study):
+
+    n_chordwise = 4, n_spanwise = 12, cosine spacing
+        A flat or mildly cambered blade needs few chordwise rings (the quarter/three-
+        quarter chord rule is exact for a flat plate in 2-D); cosine spacing clusters rings
+        at the tip and root where the trailing vorticity is strongest.
+    dpsi_deg = 10
+        Azimuth step; the convergence study halves it.
+    buffer_wake_age_deg = 20
+        The newest wake rows stay vortex rings (filaments) for this wake age before turning
+        into particles: the near wake that sets the tip loss stays a sharp sheet, and at
+        least one row always separates the trailing edge from the particles.
+    particle_overlap = 1.5
+        Particle core over the larger spacing between neighbouring particles; the high-
+        order algebraic kernel converges only for overlapping cores (sigma/h > 1).
+    ring_core_fraction = 0.1
+        Lamb-Oseen core of bound and buffer filaments, as a fraction of the smallest panel
+        dimension: a regularisation that leaves the influence matrix within 1e-6 of the
+        singular lattice (collocation points are at least half a panel from any filament)
+        while keeping wake points that drift close to a filament finite.
+    stretching = 'transposed'
+        Conserves total particle strength exactly (physics.md sec. 3).
+    max_wake_age_revs = 8
+        Particles older than this are removed. In hover the far wake moves down about
+        0.6 R per revolution, so 8 revolutions lie ~5 R below the disk, where a semi-infinite
+        vortex cylinder's induced velocity at the disk is within 2 % of the infinite one.
+    prune_radius_over_R = 4, prune_distance_over_R = 12
+        Particles farther than this from the shaft, or from the rotor plane, are removed.
+    max_speed_over_tip = 20
+        A particle or wake node faster than this many tip speeds is taken as divergence.
+    profile_drag_cd0 = 0
+        Uniform section profile-drag coefficient added to the torque (inviscid by default).
+    """
+
+    n_chordwise: int = 4
+    n_spanwise: int = 12
+    spanwise_spacing: str = "cosine"
+    dpsi_deg: float = 10.0
+    buffer_wake_age_deg: float = 20.0
+    buffer_rows: int | None = None
+    particle_overlap: float = 1.5
+    ring_core_fraction: float = 0.1
+    ring_core_model: str = "lamb-oseen"
+    stretching: str = "transposed"
+    free_wake: bool = True
+    max_wake_age_revs: float | None = 8.0
+    prune_radius_over_R: float = 4.0
+    prune_distance_over_R: float = 12.0
+    max_speed_over_tip: float = 20.0
+    profile_drag_cd0: float = 0.0
+
+    def __post_init__(self):
+        _checks.integer("n_chordwise", self.n_chordwise, 1, 64)
+        _checks.integer("n_spanwise", self.n_spanwise, 2, 512)
+        _checks.choice("spanwise_spacing", self.spanwise_spacing, SPACINGS)
+        _checks.in_range("dpsi_deg", self.dpsi_deg, 0.5, 45.0)
+        _checks.in_range("buffer_wake_age_deg", self.buffer_wake_age_deg, 0.0, 3600.0)
+        if self.buffer_rows is not None:
+            _checks.integer("buffer_rows", self.buffer_rows, 1, 100000)
+        _checks.in_range("particle_overlap", self.particle_overlap, 0.5, 5.0)
+        _checks.in_range("ring_core_fraction", self.ring_core_fraction, 1e-6, 1.0)
+        _checks.choice("ring_core_model", self.ring_core_model, CORE_MODELS)
+        _checks.choice("stretching", self.stretching, STRETCHING)
+        if not isinstance(self.free_wake, bool):
+            raise ValueError(f"free_wake must be True or False, got {self.free_wake!r}")
+        if self.max_wake_age_revs is not None:
+            _checks.in_range("max_wake_age_revs", self.max_wake_age_revs, 0.1, 1000.0)
+        _checks.in_range("prune_radius_over_R", self.prune_radius_over_R, 1.0, 1000.0)
+        _checks.in_range("prune_distance_over_R", self.prune_distance_over_R, 1.0, 1000.0)
+        _checks.in_range("max_speed_over_tip", self.max_speed_over_tip, 1.0, 1e6)
+        _checks.in_range("profile_drag_cd0", self.profile_drag_cd0, 0.0, 0.5)
+
+    def resolved_buffer_rows(self) -> int:
+        if self.buffer_rows is not None:
+            return self.buffer_rows
+        return max(1, int(math.ceil(self.buffer_wake_age_deg / self.dpsi_deg - 1e-9)))
+
+    def with_(self, **changes) -> "SolverSettings":
+        return replace(self, **changes)

@@ -1,0 +1,596 @@
+"""The unsteady vortex-lattice step with a vortex-particle wake (physics.md sec. 4-7).
+
+Per time step n (Katz & Plotkin ch. 13, with the thesis's vorton wake):
+1. place the blades at t_n (azimuth, collective, hub height);
+2. solve the no-penetration condition for the bound ring circulations, the wake's
+   influence (buffer rings, closing filaments, particles, ground images) on the right;
+3. loads: Kutta-Joukowski on every bound segment with the local relative velocity, plus
+   the unsteady rho dG/dt A n term per panel;
+4. convect every free wake node and particle with the local velocity (explicit Euler),
+   stretch the particles (transposed scheme by default);
+5. shed the trailing-edge row (its circulation is the trailing-edge ring's at t_n),
+   convert rings older than the buffer into particles, prune.
+
+All state lives in plain numpy arrays (`snapshot()` / `restore()`); nothing is hidden in
+numba objects, so a simulation pickles.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import _checks
+from ..errors import SolverDivergenceError
+from ..geometry.lattice import build_local_lattice
+from ..kernels.particles import particles_on_points, stretching_rate
+from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
+from ..wake.rings import convert_row, grid_segments, ring_corners
+from .settings import SolverSettings
+
+COLLECTIVE_LIMIT_DEG = 30.0
+
+
+def _rotz(psi: float) -> np.ndarray:
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass
+class Loads:
+    """Loads at one time step (SI units, rotorcraft convention)."""
+
+    thrust_n: float
+    torque_nm: float
+    power_w: float
+    CT: float
+    CQ: float
+    CP: float
+    strip_r_m: np.ndarray = field(repr=False)
+    strip_lift_n_m: np.ndarray = field(repr=False)
+    strip_cl: np.ndarray = field(repr=False)
+    strip_gamma: np.ndarray = field(repr=False)
+
+
+class Simulation:
+    """Free-wake UVLM of a rotor (or a fixed wing) with a vortex-particle wake.
+
+    Parameters
+    ----------
+    rotor : Rotor or FixedWing
+    collective_deg : float
+        Pitch at r/R = 0.75, in [-30, 30] deg.
+    settings : SolverSettings
+    height_over_R : float or None
+        Hub height over the ground plane z = 0, in rotor radii; None: no ground.
+    climb_velocity_m_s : float
+        Axial velocity of the hub (positive up).
+    freestream_m_s : (3,) sequence
+        Uniform wind (used for fixed wings; zero for a hovering rotor).
+    dt_s : float or None
+        Time step; by default dpsi / Omega. Required when Omega = 0 (fixed wing).
+
+    Examples
+    --------
+    >>> from rotor_gym import Simulation, get_rotor
+    >>> sim = Simulation(get_rotor("caradonna-tung"), collective_deg=8.0)
+    >>> result = sim.run(revolutions=10)         # doctest: +SKIP
+    >>> round(result.CT, 5)                       # doctest: +SKIP
+    """
+
+    def __init__(self, rotor, collective_deg: float = 8.0, settings: SolverSettings | None = None, *,
+                 height_over_R: float | None = None, climb_velocity_m_s: float = 0.0,
+                 freestream_m_s=(0.0, 0.0, 0.0), dt_s: float | None = None):
+        self.rotor = rotor
+        self.settings = settings if settings is not None else SolverSettings()
+        if not isinstance(self.settings, SolverSettings):
+            raise ValueError(f"settings must be a SolverSettings, got {type(self.settings).__name__}")
+        s = self.settings
+        self._check_collective(collective_deg)
+        self.climb_velocity_m_s = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
+        v = np.asarray(freestream_m_s, dtype=float)
+        if v.shape != (3,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"freestream_m_s must be 3 finite numbers, got {freestream_m_s!r}")
+        self.freestream = v
+        self.omega = float(rotor.omega_rad_s)
+        if dt_s is None:
+            if self.omega <= 0.0:
+                raise ValueError("dt_s must be given (> 0) when the surface does not rotate")
+            self.dt = math.radians(s.dpsi_deg) / self.omega
+        else:
+            self.dt = _checks.positive("dt_s", dt_s)
+        self.R = float(rotor.radius_m)
+        self.rho = float(rotor.air_density_kg_m3)
+        self.nb = int(rotor.n_blades)
+        self.nc = s.n_chordwise
+        self.ns = s.n_spanwise
+        self.buffer_rows = s.resolved_buffer_rows()
+        self.core = core_code(s.ring_core_model)
+        self.n_vat = 2.0
+
+        lat0 = self._local(collective_deg)
+        smallest = min(float(np.min(np.abs(lat0.strip_width_m))), float(np.min(lat0.strip_chord_m)) / self.nc)
+        self.ring_core_m = s.ring_core_fraction * smallest
+
+        self.ground = height_over_R is not None
+        if self.ground:
+            _checks.in_range("height_over_R", height_over_R, 0.0, 1000.0, lo_open=True)
+            h = height_over_R * self.R
+        else:
+            h = 0.0
+        # --- state (plain arrays; see snapshot()) ---
+        self.step_index = 0
+        self.time_s = 0.0
+        self.azimuth_rad = 0.0
+        self.collective_deg = float(collective_deg)
+        self.prev_collective_deg = float(collective_deg)
+        self.hub_z = float(h)
+        self.gamma = np.zeros((self.nb, self.nc, self.ns))
+        self.gamma_prev = np.zeros_like(self.gamma)
+        self.wake_nodes = np.zeros((self.nb, 0, self.ns + 1, 3))
+        self.wake_gamma = np.zeros((self.nb, 0, self.ns))
+        self.wake_birth = np.zeros(0, dtype=np.int64)
+        self.closing_gamma = np.zeros((self.nb, self.ns))
+        self.last_converted_gamma = np.zeros((self.nb, self.ns))
+        self.has_converted = False
+        self.p_pos = np.zeros((3, 0))
+        self.p_alpha = np.zeros((3, 0))
+        self.p_sigma = np.zeros(0)
+        self.p_blade = np.zeros(0, dtype=np.int32)
+        self.p_span = np.zeros(0, dtype=np.int32)
+        self.p_birth = np.zeros(0, dtype=np.int64)
+        self.n_pruned = 0
+        self.n_ground_removed = 0
+        self.max_speed_over_tip = 0.0
+        self._lattice_cache: dict = {}
+        self._influence_key = None
+        self._influence_inv = None
+        self._check_clearance()
+
+    # ------------------------------------------------------------------ helpers
+    @staticmethod
+    def _check_collective(collective_deg):
+        _checks.in_range("collective_deg", collective_deg, -COLLECTIVE_LIMIT_DEG, COLLECTIVE_LIMIT_DEG)
+
+    def _local(self, collective_deg: float):
+        key = round(float(collective_deg), 12)
+        lat = self._lattice_cache.get(key) if hasattr(self, "_lattice_cache") else None
+        if lat is None:
+            lat = build_local_lattice(self.rotor, self.settings.n_chordwise, self.settings.n_spanwise,
+                                      self.settings.spanwise_spacing, collective_deg)
+            if hasattr(self, "_lattice_cache"):
+                if len(self._lattice_cache) > 64:
+                    self._lattice_cache.clear()
+                self._lattice_cache[key] = lat
+        return lat
+
+    @property
+    def steps_per_revolution(self) -> int:
+        return max(1, int(round(2.0 * math.pi / (self.omega * self.dt)))) if self.omega > 0 else 1
+
+    @property
+    def hub(self) -> np.ndarray:
+        return np.array([0.0, 0.0, self.hub_z])
+
+    @property
+    def n_particles(self) -> int:
+        return self.p_sigma.shape[0]
+
+    def _check_clearance(self):
+        if not self.ground:
+            return
+        geo = self.blade_geometry()
+        zmin = float(np.min(geo["ring_nodes"][..., 2]))
+        if zmin <= 0.0:
+            raise ValueError(
+                f"height_over_R={self.hub_z / self.R:.4g} puts the blades at or below the ground "
+                f"(lowest lattice point z/R = {zmin / self.R:.4g}); allowed: blades entirely above z = 0"
+            )
+
+    def blade_geometry(self):
+        """Bound lattice of all blades at the current time, in the inertial frame."""
+        lat = self._local(self.collective_deg)
+        nb = self.nb
+        rings = np.empty((nb,) + lat.ring_nodes.shape)
+        panels = np.empty((nb,) + lat.panel_nodes.shape)
+        col = np.empty((nb,) + lat.collocation.shape)
+        nrm = np.empty((nb,) + lat.normals.shape)
+        hub = self.hub
+        for b in range(nb):
+            rot = _rotz(self.azimuth_rad + 2.0 * math.pi * b / nb)
+            rings[b] = lat.ring_nodes @ rot.T + hub
+            panels[b] = lat.panel_nodes @ rot.T + hub
+            col[b] = lat.collocation @ rot.T + hub
+            nrm[b] = lat.normals @ rot.T
+        return {"lattice": lat, "ring_nodes": rings, "panel_nodes": panels, "collocation": col, "normals": nrm}
+
+    def _blade_velocity(self, x: np.ndarray) -> np.ndarray:
+        """Velocity of blade material points x (..., 3): rotation, hub motion, pitch rate."""
+        rel = x - self.hub
+        v = np.zeros_like(x)
+        v[..., 0] = -self.omega * rel[..., 1]
+        v[..., 1] = self.omega * rel[..., 0]
+        v[..., 2] = self.climb_velocity_m_s
+        theta_dot = math.radians(self.collective_deg - self.prev_collective_deg) / self.dt
+        if theta_dot != 0.0:
+            # feathering axis of each point's blade: radial direction tilted by precone
+            beta = math.radians(self.rotor.precone_deg)
+            radial = rel.copy()
+            radial[..., 2] = 0.0
+            radial /= np.maximum(np.linalg.norm(radial, axis=-1, keepdims=True), 1e-300)
+            axis = math.cos(beta) * radial
+            axis[..., 2] = math.sin(beta)
+            v += theta_dot * np.cross(axis, rel)
+        return v
+
+    # ------------------------------------------------------------------ sources
+    def _wake_segments(self, te_nodes):
+        """Segments of the buffer rings (with the row touching the trailing edge) and closing filaments."""
+        xs1, xs2, gs = [], [], []
+        nrows = self.wake_gamma.shape[1]
+        if nrows == 0:
+            return None
+        for b in range(self.nb):
+            nodes = np.concatenate([te_nodes[b][None], self.wake_nodes[b]], axis=0)
+            x1, x2, g = grid_segments(nodes, self.wake_gamma[b])
+            xs1.append(x1)
+            xs2.append(x2)
+            gs.append(g)
+            if self.has_converted:
+                last = self.wake_nodes[b, -1]
+                xs1.append(last[:-1])
+                xs2.append(last[1:])
+                gs.append(self.closing_gamma[b])
+        return np.concatenate(xs1), np.concatenate(xs2), np.concatenate(gs)
+
+    def _bound_segments(self, geo, gamma):
+        xs1, xs2, gs = [], [], []
+        for b in range(self.nb):
+            x1, x2, g = grid_segments(geo["ring_nodes"][b], gamma[b])
+            xs1.append(x1)
+            xs2.append(x2)
+            gs.append(g)
+        return np.concatenate(xs1), np.concatenate(xs2), np.concatenate(gs)
+
+    def _segment_velocity(self, targets, segs, out):
+        if segs is None:
+            return
+        x1, x2, g = segs
+        keep = g != 0.0
+        if not np.any(keep):
+            return
+        x1 = np.ascontiguousarray(x1[keep])
+        x2 = np.ascontiguousarray(x2[keep])
+        g = np.ascontiguousarray(g[keep])
+        rc = np.full(g.shape[0], self.ring_core_m)
+        segments_on_points(np.ascontiguousarray(targets), x1, x2, g, rc, self.core, self.n_vat, self.ground, out)
+
+    def _particle_velocity(self, targets, out):
+        if self.n_particles == 0 or targets.shape[0] == 0:
+            return
+        t = np.ascontiguousarray(targets.T)
+        u = np.zeros_like(t)
+        g = np.zeros((9, 0))
+        particles_on_points(t, np.full(t.shape[1], -1.0), self.p_pos, self.p_alpha, self.p_sigma**2,
+                            self.ground, False, u, g)
+        out += u.T
+
+    def induced_velocity(self, points: np.ndarray, *, include_bound: bool = True) -> np.ndarray:
+        """Velocity induced at points (M, 3) by the whole vortex system (and images)."""
+        points = np.ascontiguousarray(points, dtype=float).reshape(-1, 3)
+        out = np.zeros_like(points)
+        geo = self.blade_geometry()
+        te = geo["ring_nodes"][:, -1]
+        self._segment_velocity(points, self._wake_segments(te), out)
+        if include_bound:
+            self._segment_velocity(points, self._bound_segments(geo, self.gamma), out)
+        self._particle_velocity(points, out)
+        return out
+
+    # ------------------------------------------------------------------ step
+    def set_controls(self, collective_deg: float | None = None, climb_velocity_m_s: float | None = None):
+        """Change the collective and/or the hub's axial velocity for the next step."""
+        if collective_deg is not None:
+            self._check_collective(collective_deg)
+            self.collective_deg = float(collective_deg)
+        if climb_velocity_m_s is not None:
+            self.climb_velocity_m_s = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
+
+    def set_height(self, height_over_R: float):
+        """Move the hub to a new height above the ground (ground runs only)."""
+        if not self.ground:
+            raise ValueError("set_height needs a simulation created with height_over_R")
+        _checks.in_range("height_over_R", height_over_R, 0.0, 1000.0, lo_open=True)
+        self.hub_z = float(height_over_R) * self.R
+
+    def _influence(self, geo):
+        key = (round(self.collective_deg, 12), round(self.hub_z, 12) if self.ground else None)
+        if key != self._influence_key:
+            nb, nc, ns = self.nb, self.nc, self.ns
+            pts = geo["collocation"].reshape(-1, 3)
+            nrm = geo["normals"].reshape(-1, 3)
+            rings = np.concatenate([ring_corners(geo["ring_nodes"][b]) for b in range(nb)])
+            a = ring_normal_influence(np.ascontiguousarray(pts), np.ascontiguousarray(nrm),
+                                      np.ascontiguousarray(rings), self.ring_core_m, self.core, self.n_vat, self.ground)
+            inv = np.linalg.inv(a)
+            if not np.all(np.isfinite(inv)):
+                raise SolverDivergenceError(self.step_index, "influence matrix is singular")
+            self._influence_key = key
+            self._influence_inv = inv
+            assert a.shape == (nb * nc * ns, nb * nc * ns)
+        return self._influence_inv
+
+    def step(self) -> Loads:
+        """Advance one time step; returns the loads at the current time."""
+        s = self.settings
+        n = self.step_index
+        geo = self.blade_geometry()
+        lat = geo["lattice"]
+        te = geo["ring_nodes"][:, -1]  # (nb, ns+1, 3)
+        col = geo["collocation"].reshape(-1, 3)
+        nrm = geo["normals"].reshape(-1, 3)
+
+        # --- 2. solve
+        u_wake = np.zeros_like(col)
+        wake_segs = self._wake_segments(te)
+        self._segment_velocity(col, wake_segs, u_wake)
+        self._particle_velocity(col, u_wake)
+        rel = u_wake + self.freestream - self._blade_velocity(col)
+        rhs = -np.einsum("ij,ij->i", rel, nrm)
+        gamma = (self._influence(geo) @ rhs).reshape(self.nb, self.nc, self.ns)
+        if not np.all(np.isfinite(gamma)):
+            raise SolverDivergenceError(n, "bound circulation is not finite")
+        self.gamma_prev = self.gamma if n > 0 else np.zeros_like(gamma)
+        self.gamma = gamma
+
+        # --- 3. loads
+        loads = self._loads(geo, wake_segs)
+
+        # --- 4. convection and stretching
+        self._convect(geo, te)
+
+        # --- 5. shed, convert, prune, advance
+        self._shed_and_convert(te, n)
+        self._prune()
+        self.step_index += 1
+        self.time_s += self.dt
+        self.azimuth_rad += self.omega * self.dt
+        self.hub_z += self.climb_velocity_m_s * self.dt
+        self.prev_collective_deg = self.collective_deg
+        return loads
+
+    def _loads(self, geo, wake_segs) -> Loads:
+        lat = geo["lattice"]
+        nb, nc, ns = self.nb, self.nc, self.ns
+        thrust = 0.0
+        torque = 0.0
+        strip_force = np.zeros((ns, 3))  # blade 0
+        hub = self.hub
+        bound = self._bound_segments(geo, self.gamma)
+        x1b, x2b, gb = bound
+        per_blade = x1b.shape[0] // nb
+        n_span_seg = (nc + 1) * ns
+        gb = gb.copy()
+        if self.wake_gamma.shape[1] > 0:
+            # the trailing-edge segment also carries the newest wake ring (same nodes)
+            for b in range(nb):
+                lo = b * per_blade + nc * ns
+                gb[lo:lo + ns] += self.wake_gamma[b, 0]
+        mid = 0.5 * (x1b + x2b)
+        u = np.zeros_like(mid)
+        self._segment_velocity(mid, wake_segs, u)
+        self._segment_velocity(mid, bound, u)
+        self._particle_velocity(mid, u)
+        urel = u + self.freestream - self._blade_velocity(mid)
+        force = self.rho * gb[:, None] * np.cross(urel, x2b - x1b)
+        # unsteady term, rho dG/dt A n per panel, at the panel centres
+        dgdt = (self.gamma - self.gamma_prev) / self.dt
+        area = lat.areas[None]
+        centres = 0.25 * (geo["panel_nodes"][:, :-1, :-1] + geo["panel_nodes"][:, :-1, 1:]
+                          + geo["panel_nodes"][:, 1:, :-1] + geo["panel_nodes"][:, 1:, 1:])
+        f_unst = self.rho * (dgdt * area)[..., None] * geo["normals"]
+        thrust = float(np.sum(force[:, 2]) + np.sum(f_unst[..., 2]))
+        mom = np.cross(mid - hub, force)
+        mom_u = np.cross(centres - hub, f_unst)
+        torque = -float(np.sum(mom[:, 2]) + np.sum(mom_u[..., 2]))
+
+        # strips of blade 0: spanwise segments go to their strip, streamwise ones half/half
+        f0 = force[:per_blade]
+        fs = f0[:n_span_seg].reshape(nc + 1, ns, 3).sum(axis=0)
+        ft = f0[n_span_seg:].reshape(nc, ns + 1, 3).sum(axis=0)
+        strip_force = fs + 0.5 * (ft[:-1] + ft[1:]) + f_unst[0].sum(axis=0)
+        r_strip = lat.strip_r_m
+        width = lat.strip_width_m
+        chord = lat.strip_chord_m
+        rot = _rotz(self.azimuth_rad)
+        e_r = rot @ np.array([1.0, 0.0, 0.0])
+        e_psi = rot @ np.array([0.0, 1.0, 0.0])
+        # section relative velocity at the bound segments of each strip (blade 0)
+        ur = urel[:n_span_seg].reshape(nc + 1, ns, 3)[:-1].mean(axis=0)
+        ur = ur - np.outer(ur @ e_r, e_r)
+        e_l = np.cross(ur, e_r)
+        e_l /= np.maximum(np.linalg.norm(e_l, axis=1, keepdims=True), 1e-300)
+        lift = np.einsum("ij,ij->i", strip_force, e_l) / np.abs(width)
+        v_kin = self.freestream - self._blade_velocity(hub + np.outer(r_strip, e_r))
+        v_kin = v_kin - np.outer(v_kin @ e_r, e_r)
+        q_ref = 0.5 * self.rho * np.sum(v_kin**2, axis=1) * chord
+        cl = lift / np.maximum(q_ref, 1e-300)
+
+        cd0 = self.settings.profile_drag_cd0
+        if cd0 > 0.0 and self.omega > 0.0:
+            # uniform profile drag on every blade strip, opposing rotation
+            vt = self.omega * r_strip
+            torque += nb * float(np.sum(0.5 * self.rho * vt**2 * chord * cd0 * np.abs(width) * r_strip))
+        gamma_strip = self.gamma[0, -1].copy()
+        power = torque * self.omega
+        A = math.pi * self.R**2
+        vt = self.omega * self.R
+        if vt > 0:
+            ct = thrust / (self.rho * A * vt**2)
+            cq = torque / (self.rho * A * self.R * vt**2)
+        else:
+            ct = cq = float("nan")
+        if not (math.isfinite(thrust) and math.isfinite(torque)):
+            raise SolverDivergenceError(self.step_index, "loads are not finite")
+        return Loads(thrust, torque, power, ct, cq, cq, r_strip.copy(), lift, cl, gamma_strip)
+
+    def _convect(self, geo, te):
+        s = self.settings
+        nb, ns = self.nb, self.ns
+        nrows = self.wake_nodes.shape[1]
+        nodes = np.concatenate([te.reshape(-1, 3), self.wake_nodes.reshape(-1, 3)])
+        npart = self.n_particles
+        if not s.free_wake:
+            vn = np.broadcast_to(self.freestream, nodes.shape)
+            vp = np.broadcast_to(self.freestream[:, None], (3, npart))
+            grad = None
+        else:
+            wake_segs = self._wake_segments(te)
+            bound = self._bound_segments(geo, self.gamma)
+            segs = None
+            if wake_segs is not None:
+                segs = tuple(np.concatenate([a, b]) for a, b in zip(wake_segs, bound))
+            else:
+                segs = bound
+            pts = np.concatenate([nodes, self.p_pos.T])
+            u = np.zeros_like(pts)
+            self._segment_velocity(pts, segs, u)
+            # nodes from particles
+            self._particle_velocity(nodes, u[: nodes.shape[0]])
+            vp = u[nodes.shape[0]:].T.copy()
+            grad = None
+            if npart:
+                s2 = self.p_sigma**2
+                up = np.zeros((3, npart))
+                grad = np.zeros((9, npart))
+                particles_on_points(self.p_pos, s2, self.p_pos, self.p_alpha, s2, self.ground, True, up, grad)
+                vp += up
+                import os
+                if s.stretching != "none" and not os.environ.get("NOFIL"):
+                    # filaments enter the stretching as one particle per segment
+                    x1, x2, g = segs
+                    keep = g != 0.0
+                    l = (x2 - x1)[keep]
+                    fpos = np.ascontiguousarray((0.5 * (x1 + x2))[keep].T)
+                    falpha = np.ascontiguousarray((g[keep, None] * l).T)
+                    fs2 = (s.particle_overlap * np.maximum(np.linalg.norm(l, axis=1), self.ring_core_m)) ** 2
+                    scratch = np.zeros((3, npart))
+                    particles_on_points(self.p_pos, s2, fpos, falpha, fs2, self.ground, True, scratch, grad)
+            vn = u[: nodes.shape[0]]
+            vn = vn + self.freestream
+            vp = vp + self.freestream[:, None]
+        vmax = 0.0
+        if nodes.shape[0]:
+            vmax = float(np.max(np.linalg.norm(vn, axis=1)))
+        if npart:
+            vmax = max(vmax, float(np.max(np.linalg.norm(vp, axis=0))))
+        vref = max(self.omega * self.R, float(np.linalg.norm(self.freestream)), 1e-12)
+        self.max_speed_over_tip = max(self.max_speed_over_tip, vmax / vref)
+        if not math.isfinite(vmax) or vmax > s.max_speed_over_tip * vref:
+            raise SolverDivergenceError(self.step_index, "wake velocity",
+                                        f"max |u| = {vmax:.4g} m/s, limit {s.max_speed_over_tip} x {vref:.4g} m/s")
+        new_nodes = nodes + self.dt * vn
+        self._te_convected = new_nodes[: nb * (ns + 1)].reshape(nb, ns + 1, 3)
+        self.wake_nodes = new_nodes[nb * (ns + 1):].reshape(nb, nrows, ns + 1, 3)
+        if npart:
+            self.p_pos = np.ascontiguousarray(self.p_pos + self.dt * vp)
+            if grad is not None and s.stretching != "none":
+                self.p_alpha = np.ascontiguousarray(self.p_alpha + self.dt * stretching_rate(grad, self.p_alpha, s.stretching))
+            if not (np.all(np.isfinite(self.p_pos)) and np.all(np.isfinite(self.p_alpha))):
+                raise SolverDivergenceError(self.step_index, "particle state is not finite")
+
+    def _shed_and_convert(self, te, n):
+        s = self.settings
+        self.wake_nodes = np.concatenate([self._te_convected[:, None], self.wake_nodes], axis=1)
+        self.wake_gamma = np.concatenate([self.gamma[:, -1][:, None], self.wake_gamma], axis=1)
+        self.wake_birth = np.concatenate([[n], self.wake_birth])
+        while self.wake_gamma.shape[1] > self.buffer_rows:
+            k = self.wake_gamma.shape[1] - 1
+            new = []
+            for b in range(self.nb):
+                up = self.wake_nodes[b, k - 1]
+                down = self.wake_nodes[b, k]
+                g = self.wake_gamma[b, k]
+                g_down = self.last_converted_gamma[b] if self.has_converted else None
+                g_up = self.wake_gamma[b, k - 1]
+                pos, alpha, sigma, closing = convert_row(up, down, g, g_down, g_up, s.particle_overlap)
+                self.closing_gamma[b] = closing
+                self.last_converted_gamma[b] = g
+                new.append((pos, alpha, sigma, b))
+            self.has_converted = True
+            birth = int(self.wake_birth[k])
+            self.wake_nodes = self.wake_nodes[:, :k]
+            self.wake_gamma = self.wake_gamma[:, :k]
+            self.wake_birth = self.wake_birth[:k]
+            self.p_pos = np.ascontiguousarray(np.concatenate([self.p_pos] + [p.T for p, _, _, _ in new], axis=1))
+            self.p_alpha = np.ascontiguousarray(np.concatenate([self.p_alpha] + [a.T for _, a, _, _ in new], axis=1))
+            self.p_sigma = np.concatenate([self.p_sigma] + [sg for _, _, sg, _ in new])
+            self.p_blade = np.concatenate([self.p_blade] + [np.full(self.ns, b, dtype=np.int32) for *_, b in new])
+            self.p_span = np.concatenate([self.p_span] + [np.arange(self.ns, dtype=np.int32)] * self.nb)
+            self.p_birth = np.concatenate([self.p_birth, np.full(self.ns * self.nb, birth, dtype=np.int64)])
+
+    def _prune(self):
+        s = self.settings
+        if self.n_particles == 0:
+            return
+        keep = np.ones(self.n_particles, dtype=bool)
+        if s.max_wake_age_revs is not None and self.omega > 0:
+            max_steps = s.max_wake_age_revs * self.steps_per_revolution
+            keep &= (self.step_index - self.p_birth) <= max_steps
+        rad = np.hypot(self.p_pos[0], self.p_pos[1])
+        keep &= rad <= s.prune_radius_over_R * self.R
+        keep &= np.abs(self.p_pos[2] - self.hub_z) <= s.prune_distance_over_R * self.R
+        if self.ground:
+            # Particles pushed through the ground by time-stepping error are removed: their
+            # images would otherwise sit above the plane with the opposite sign.
+            below = self.p_pos[2] <= 0.0
+            self.n_ground_removed += int(np.count_nonzero(below & keep))
+            keep &= ~below
+        dropped = int(np.count_nonzero(~keep))
+        if dropped:
+            self.n_pruned += dropped
+            for name in ("p_sigma", "p_blade", "p_span", "p_birth"):
+                setattr(self, name, getattr(self, name)[keep])
+            self.p_pos = np.ascontiguousarray(self.p_pos[:, keep])
+            self.p_alpha = np.ascontiguousarray(self.p_alpha[:, keep])
+
+    # ------------------------------------------------------------------ state
+    _STATE = ("step_index", "time_s", "azimuth_rad", "collective_deg", "prev_collective_deg", "hub_z",
+              "climb_velocity_m_s", "gamma", "gamma_prev", "wake_nodes", "wake_gamma", "wake_birth",
+              "closing_gamma", "last_converted_gamma", "has_converted", "p_pos", "p_alpha", "p_sigma",
+              "p_blade", "p_span", "p_birth", "n_pruned", "n_ground_removed", "max_speed_over_tip")
+
+    def snapshot(self) -> dict:
+        """A deep copy of the whole solver state (plain numpy arrays and numbers)."""
+        return {k: copy.deepcopy(getattr(self, k)) for k in self._STATE}
+
+    def restore(self, state: dict):
+        """Return to a state taken by snapshot(); the trajectory then repeats exactly."""
+        missing = [k for k in self._STATE if k not in state]
+        if missing:
+            raise ValueError(f"state is missing fields {missing}")
+        for k in self._STATE:
+            setattr(self, k, copy.deepcopy(state[k]))
+        self._influence_key = None
+
+    def __getstate__(self):
+        d = self.__dict__.copy()
+        d["_lattice_cache"] = {}
+        d["_influence_key"] = None
+        d["_influence_inv"] = None
+        return d
+
+    # ------------------------------------------------------------------ runs
+    def run(self, revolutions: float = 10.0, *, ramp_revolutions: float = 1.0, progress: bool = False, callback=None):
+        """Run whole revolutions and return a SimulationResult.
+
+        From a fresh start the collective rises from 0 over `ramp_revolutions` (see
+        `result.startup_collective`); loads are averaged over the last revolution.
+        """
+        from .result import run_simulation
+
+        return run_simulation(self, revolutions, ramp_revolutions=ramp_revolutions, progress=progress,
+                              callback=callback)

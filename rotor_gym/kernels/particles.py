@@ -184,3 +184,20 @@ def stretching_rate(grad: np.ndarray, alpha: np.ndarray, scheme: str) -> np.ndar
     if scheme == "none":
         return np.zeros_like(alpha)
     raise ValueError(f"stretching must be one of ['classic', 'none', 'transposed'], got {scheme!r}")
+
+
+def relax_to_vorticity(alpha: np.ndarray, grad: np.ndarray, factor: float) -> np.ndarray:
+    """Pedrizzetti relaxation: turn each strength towards the local smoothed vorticity.
+
+    a <- (1 - f) a + f |a| w/|w|, w = curl u at the particle from the velocity gradient.
+    The particle field is not exactly divergence-free; left alone, strengths that drift out
+    of line with the vorticity they induce are stretched without bound. Relaxation keeps
+    them aligned and leaves the magnitudes as they are.
+    """
+    w = np.stack([grad[7] - grad[5], grad[2] - grad[6], grad[3] - grad[1]])
+    wn = np.linalg.norm(w, axis=0)
+    an = np.linalg.norm(alpha, axis=0)
+    ok = wn > 1e-12 * np.max(wn, initial=0.0)
+    out = alpha.copy()
+    out[:, ok] = (1.0 - factor) * alpha[:, ok] + factor * an[ok] * w[:, ok] / wn[ok]
+    return out

@@ -81,9 +81,12 @@ def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc, core, n_vat):
 
 
 @njit(cache=True, parallel=True, fastmath=True)
-def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out):
+def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):
     """Add to out (M, 3) the velocity of S segments (x1, x2: (S, 3), gamma, rc: (S,)).
 
+    target_core2 (M,), optional: a target of finite size (a vortex particle) sees each
+    segment through the combined core sqrt(rc^2 + target_core2), as particles see each
+    other through their mixed cores.
     With ground=True the image system in z = 0 is added (reflect-evaluate-reflect).
     """
     m = targets.shape[0]
@@ -92,17 +95,20 @@ def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out):
         px = targets[i, 0]
         py = targets[i, 1]
         pz = targets[i, 2]
+        t2 = 0.0 if target_core2 is None else target_core2[i]
         ux = 0.0
         uy = 0.0
         uz = 0.0
         for j in range(s):
-            du, dv, dw = segment_kernel(px, py, pz, x1[j, 0], x1[j, 1], x1[j, 2], x2[j, 0], x2[j, 1], x2[j, 2], gamma[j], rc[j], core, n_vat)
+            rcj = math.sqrt(rc[j] * rc[j] + t2)
+            du, dv, dw = segment_kernel(px, py, pz, x1[j, 0], x1[j, 1], x1[j, 2], x2[j, 0], x2[j, 1], x2[j, 2], gamma[j], rcj, core, n_vat)
             ux += du
             uy += dv
             uz += dw
         if ground:
             for j in range(s):
-                du, dv, dw = segment_kernel(px, py, -pz, x1[j, 0], x1[j, 1], x1[j, 2], x2[j, 0], x2[j, 1], x2[j, 2], gamma[j], rc[j], core, n_vat)
+                rcj = math.sqrt(rc[j] * rc[j] + t2)
+                du, dv, dw = segment_kernel(px, py, -pz, x1[j, 0], x1[j, 1], x1[j, 2], x2[j, 0], x2[j, 1], x2[j, 2], gamma[j], rcj, core, n_vat)
                 ux += du
                 uy += dv
                 uz -= dw

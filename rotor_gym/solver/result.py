@@ -59,7 +59,7 @@ def tip_vortex_path(sim, blade: int = 0) -> dict:
         ages.append((m + 1) * dpsi)
     sel = (sim.p_blade == blade) & (sim.p_span == sim.ns - 1)
     if np.any(sel):
-        page = (sim.step_index - sim.p_birth[sel] - 0.5) * dpsi
+        page = (sim.step_index - sim.p_birth[sel]) * dpsi
         order = np.argsort(page)
         pts.extend(sim.p_pos[:, sel].T[order])
         ages.extend(page[order])

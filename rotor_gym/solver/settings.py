@@ -10,6 +10,7 @@ from ..geometry.rotor import SPACINGS
 from ..kernels.segments import CORE_MODELS
 
 STRETCHING = ("transposed", "classic", "none")
+ROOT_VORTEX = ("hub", "free")
 
 
 @dataclass(frozen=True)
@@ -57,13 +58,17 @@ class SolverSettings:
     buffer_wake_age_deg: float = 20.0
     buffer_rows: int | None = None
     particle_overlap: float = 1.5
+    max_particles_per_ring: int = 4
     ring_core_fraction: float = 0.1
     ring_core_model: str = "lamb-oseen"
     stretching: str = "transposed"
+    relaxation: float = 0.3
     free_wake: bool = True
     max_wake_age_revs: float | None = 8.0
+    wake_fade_revs: float = 1.0
     prune_radius_over_R: float = 4.0
     prune_distance_over_R: float = 12.0
+    root_vortex: str = "hub"
     max_speed_over_tip: float = 20.0
     profile_drag_cd0: float = 0.0
 
@@ -76,13 +81,17 @@ class SolverSettings:
         if self.buffer_rows is not None:
             _checks.integer("buffer_rows", self.buffer_rows, 1, 100000)
         _checks.in_range("particle_overlap", self.particle_overlap, 0.5, 5.0)
+        _checks.integer("max_particles_per_ring", self.max_particles_per_ring, 1, 64)
         _checks.in_range("ring_core_fraction", self.ring_core_fraction, 1e-6, 1.0)
         _checks.choice("ring_core_model", self.ring_core_model, CORE_MODELS)
         _checks.choice("stretching", self.stretching, STRETCHING)
+        _checks.in_range("relaxation", self.relaxation, 0.0, 1.0)
+        _checks.choice("root_vortex", self.root_vortex, ROOT_VORTEX)
         if not isinstance(self.free_wake, bool):
             raise ValueError(f"free_wake must be True or False, got {self.free_wake!r}")
         if self.max_wake_age_revs is not None:
             _checks.in_range("max_wake_age_revs", self.max_wake_age_revs, 0.1, 1000.0)
+        _checks.in_range("wake_fade_revs", self.wake_fade_revs, 0.0, 100.0)
         _checks.in_range("prune_radius_over_R", self.prune_radius_over_R, 1.0, 1000.0)
         _checks.in_range("prune_distance_over_R", self.prune_distance_over_R, 1.0, 1000.0)
         _checks.in_range("max_speed_over_tip", self.max_speed_over_tip, 1.0, 1e6)

@@ -26,7 +26,7 @@ import numpy as np
 from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.lattice import build_local_lattice
-from ..kernels.particles import particles_on_points, stretching_rate
+from ..kernels.particles import particles_on_points, relax_to_vorticity, stretching_rate
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
 from ..wake.rings import convert_row, grid_segments, ring_corners
 from .settings import SolverSettings
@@ -107,6 +107,10 @@ class Simulation:
         self.nb = int(rotor.n_blades)
         self.nc = s.n_chordwise
         self.ns = s.n_spanwise
+        # With the hub-vortex root model the vortex grids carry one more strip, from the
+        # shaft to the root cutout, whose circulation is tied to the root strip's.
+        self.n_hub = 1 if s.root_vortex == "hub" else 0
+        self.nsw = self.ns + self.n_hub
         self.buffer_rows = s.resolved_buffer_rows()
         self.core = core_code(s.ring_core_model)
         self.n_vat = 2.0
@@ -130,18 +134,18 @@ class Simulation:
         self.hub_z = float(h)
         self.gamma = np.zeros((self.nb, self.nc, self.ns))
         self.gamma_prev = np.zeros_like(self.gamma)
-        self.wake_nodes = np.zeros((self.nb, 0, self.ns + 1, 3))
-        self.wake_gamma = np.zeros((self.nb, 0, self.ns))
+        self.wake_nodes = np.zeros((self.nb, 0, self.nsw + 1, 3))
+        self.wake_gamma = np.zeros((self.nb, 0, self.nsw))
         self.wake_birth = np.zeros(0, dtype=np.int64)
-        self.closing_gamma = np.zeros((self.nb, self.ns))
-        self.last_converted_gamma = np.zeros((self.nb, self.ns))
+        self.closing_gamma = np.zeros((self.nb, self.nsw))
+        self.last_converted_gamma = np.zeros((self.nb, self.nsw))
         self.has_converted = False
         self.p_pos = np.zeros((3, 0))
         self.p_alpha = np.zeros((3, 0))
         self.p_sigma = np.zeros(0)
         self.p_blade = np.zeros(0, dtype=np.int32)
         self.p_span = np.zeros(0, dtype=np.int32)
-        self.p_birth = np.zeros(0, dtype=np.int64)
+        self.p_birth = np.zeros(0)  # fractional step at which each particle's vorticity left the blade
         self.n_pruned = 0
         self.n_ground_removed = 0
         self.max_speed_over_tip = 0.0
@@ -190,18 +194,34 @@ class Simulation:
                 f"(lowest lattice point z/R = {zmin / self.R:.4g}); allowed: blades entirely above z = 0"
             )
 
+    def _extended_ring_nodes(self, lat):
+        if not self.n_hub:
+            return lat.ring_nodes
+        axis = np.zeros((lat.ring_nodes.shape[0], 1, 3))
+        return np.concatenate([axis, lat.ring_nodes], axis=1)
+
+    def _gamma_ext(self, gamma):
+        """Circulations of the vortex grids: the hub strip repeats the root strip."""
+        if not self.n_hub:
+            return gamma
+        return np.concatenate([gamma[..., :1], gamma], axis=-1)
+
     def blade_geometry(self):
-        """Bound lattice of all blades at the current time, in the inertial frame."""
+        """Bound lattice of all blades at the current time, in the inertial frame.
+
+        ring_nodes includes the hub strip (shaft to root cutout) when root_vortex='hub'.
+        """
         lat = self._local(self.collective_deg)
         nb = self.nb
-        rings = np.empty((nb,) + lat.ring_nodes.shape)
+        ring_local = self._extended_ring_nodes(lat)
+        rings = np.empty((nb,) + ring_local.shape)
         panels = np.empty((nb,) + lat.panel_nodes.shape)
         col = np.empty((nb,) + lat.collocation.shape)
         nrm = np.empty((nb,) + lat.normals.shape)
         hub = self.hub
         for b in range(nb):
             rot = _rotz(self.azimuth_rad + 2.0 * math.pi * b / nb)
-            rings[b] = lat.ring_nodes @ rot.T + hub
+            rings[b] = ring_local @ rot.T + hub
             panels[b] = lat.panel_nodes @ rot.T + hub
             col[b] = lat.collocation @ rot.T + hub
             nrm[b] = lat.normals @ rot.T
@@ -248,6 +268,7 @@ class Simulation:
 
     def _bound_segments(self, geo, gamma):
         xs1, xs2, gs = [], [], []
+        gamma = self._gamma_ext(gamma)
         for b in range(self.nb):
             x1, x2, g = grid_segments(geo["ring_nodes"][b], gamma[b])
             xs1.append(x1)
@@ -255,7 +276,7 @@ class Simulation:
             gs.append(g)
         return np.concatenate(xs1), np.concatenate(xs2), np.concatenate(gs)
 
-    def _segment_velocity(self, targets, segs, out):
+    def _segment_velocity(self, targets, segs, out, target_core2=None):
         if segs is None:
             return
         x1, x2, g = segs
@@ -266,7 +287,21 @@ class Simulation:
         x2 = np.ascontiguousarray(x2[keep])
         g = np.ascontiguousarray(g[keep])
         rc = np.full(g.shape[0], self.ring_core_m)
-        segments_on_points(np.ascontiguousarray(targets), x1, x2, g, rc, self.core, self.n_vat, self.ground, out)
+        segments_on_points(np.ascontiguousarray(targets), x1, x2, g, rc, self.core, self.n_vat, self.ground, out,
+                           target_core2)
+
+    def _source_alpha(self) -> np.ndarray:
+        """Particle strengths as sources: faded linearly to zero over the last `wake_fade_revs`
+        before the maximum wake age, so that pruning old wake never jolts the loads."""
+        s = self.settings
+        if s.max_wake_age_revs is None or self.omega <= 0 or s.wake_fade_revs <= 0:
+            return self.p_alpha
+        n_rev = self.steps_per_revolution
+        age = self.step_index - self.p_birth
+        w = np.clip((s.max_wake_age_revs * n_rev - age) / (s.wake_fade_revs * n_rev), 0.0, 1.0)
+        if np.all(w == 1.0):
+            return self.p_alpha
+        return np.ascontiguousarray(self.p_alpha * w)
 
     def _particle_velocity(self, targets, out):
         if self.n_particles == 0 or targets.shape[0] == 0:
@@ -274,7 +309,7 @@ class Simulation:
         t = np.ascontiguousarray(targets.T)
         u = np.zeros_like(t)
         g = np.zeros((9, 0))
-        particles_on_points(t, np.full(t.shape[1], -1.0), self.p_pos, self.p_alpha, self.p_sigma**2,
+        particles_on_points(t, np.full(t.shape[1], -1.0), self.p_pos, self._source_alpha(), self.p_sigma**2,
                             self.ground, False, u, g)
         out += u.T
 
@@ -309,12 +344,18 @@ class Simulation:
     def _influence(self, geo):
         key = (round(self.collective_deg, 12), round(self.hub_z, 12) if self.ground else None)
         if key != self._influence_key:
-            nb, nc, ns = self.nb, self.nc, self.ns
+            nb, nc, ns, nsw = self.nb, self.nc, self.ns, self.nsw
             pts = geo["collocation"].reshape(-1, 3)
             nrm = geo["normals"].reshape(-1, 3)
             rings = np.concatenate([ring_corners(geo["ring_nodes"][b]) for b in range(nb)])
             a = ring_normal_influence(np.ascontiguousarray(pts), np.ascontiguousarray(nrm),
                                       np.ascontiguousarray(rings), self.ring_core_m, self.core, self.n_vat, self.ground)
+            if self.n_hub:
+                # the hub ring's circulation is the root ring's: fold its column into it
+                a = a.reshape(-1, nb, nc, nsw)
+                folded = a[..., 1:].copy()
+                folded[..., 0] += a[..., 0]
+                a = folded.reshape(nb * nc * ns, nb * nc * ns)
             inv = np.linalg.inv(a)
             if not np.all(np.isfinite(inv)):
                 raise SolverDivergenceError(self.step_index, "influence matrix is singular")
@@ -364,7 +405,7 @@ class Simulation:
 
     def _loads(self, geo, wake_segs) -> Loads:
         lat = geo["lattice"]
-        nb, nc, ns = self.nb, self.nc, self.ns
+        nb, nc, ns, nsw, nh = self.nb, self.nc, self.ns, self.nsw, self.n_hub
         thrust = 0.0
         torque = 0.0
         strip_force = np.zeros((ns, 3))  # blade 0
@@ -372,13 +413,13 @@ class Simulation:
         bound = self._bound_segments(geo, self.gamma)
         x1b, x2b, gb = bound
         per_blade = x1b.shape[0] // nb
-        n_span_seg = (nc + 1) * ns
+        n_span_seg = (nc + 1) * nsw
         gb = gb.copy()
         if self.wake_gamma.shape[1] > 0:
             # the trailing-edge segment also carries the newest wake ring (same nodes)
             for b in range(nb):
-                lo = b * per_blade + nc * ns
-                gb[lo:lo + ns] += self.wake_gamma[b, 0]
+                lo = b * per_blade + nc * nsw
+                gb[lo:lo + nsw] += self.wake_gamma[b, 0]
         mid = 0.5 * (x1b + x2b)
         u = np.zeros_like(mid)
         self._segment_velocity(mid, wake_segs, u)
@@ -386,6 +427,12 @@ class Simulation:
         self._particle_velocity(mid, u)
         urel = u + self.freestream - self._blade_velocity(mid)
         force = self.rho * gb[:, None] * np.cross(urel, x2b - x1b)
+        if nh:
+            # the hub strip is a model of the root vortex's path, not a lifting surface
+            hub_seg = np.zeros((nc + 1, nsw), dtype=bool)
+            hub_seg[:, :nh] = True
+            mask = np.concatenate([hub_seg.ravel(), np.zeros(nc * (nsw + 1), dtype=bool)])
+            force[np.tile(mask, nb)] = 0.0
         # unsteady term, rho dG/dt A n per panel, at the panel centres
         dgdt = (self.gamma - self.gamma_prev) / self.dt
         area = lat.areas[None]
@@ -399,8 +446,8 @@ class Simulation:
 
         # strips of blade 0: spanwise segments go to their strip, streamwise ones half/half
         f0 = force[:per_blade]
-        fs = f0[:n_span_seg].reshape(nc + 1, ns, 3).sum(axis=0)
-        ft = f0[n_span_seg:].reshape(nc, ns + 1, 3).sum(axis=0)
+        fs = f0[:n_span_seg].reshape(nc + 1, nsw, 3)[:, nh:].sum(axis=0)
+        ft = f0[n_span_seg:].reshape(nc, nsw + 1, 3)[:, nh:].sum(axis=0)
         strip_force = fs + 0.5 * (ft[:-1] + ft[1:]) + f_unst[0].sum(axis=0)
         r_strip = lat.strip_r_m
         width = lat.strip_width_m
@@ -409,7 +456,7 @@ class Simulation:
         e_r = rot @ np.array([1.0, 0.0, 0.0])
         e_psi = rot @ np.array([0.0, 1.0, 0.0])
         # section relative velocity at the bound segments of each strip (blade 0)
-        ur = urel[:n_span_seg].reshape(nc + 1, ns, 3)[:-1].mean(axis=0)
+        ur = urel[:n_span_seg].reshape(nc + 1, nsw, 3)[:-1, nh:].mean(axis=0)
         ur = ur - np.outer(ur @ e_r, e_r)
         e_l = np.cross(ur, e_r)
         e_l /= np.maximum(np.linalg.norm(e_l, axis=1, keepdims=True), 1e-300)
@@ -439,7 +486,7 @@ class Simulation:
 
     def _convect(self, geo, te):
         s = self.settings
-        nb, ns = self.nb, self.ns
+        nb, ns = self.nb, self.nsw
         nrows = self.wake_nodes.shape[1]
         nodes = np.concatenate([te.reshape(-1, 3), self.wake_nodes.reshape(-1, 3)])
         npart = self.n_particles
@@ -457,7 +504,9 @@ class Simulation:
                 segs = bound
             pts = np.concatenate([nodes, self.p_pos.T])
             u = np.zeros_like(pts)
-            self._segment_velocity(pts, segs, u)
+            # particles see the filaments through half their core squared (the mixing rule)
+            tcore2 = np.concatenate([np.zeros(nodes.shape[0]), 0.5 * self.p_sigma**2])
+            self._segment_velocity(pts, segs, u, tcore2)
             # nodes from particles
             self._particle_velocity(nodes, u[: nodes.shape[0]])
             vp = u[nodes.shape[0]:].T.copy()
@@ -466,7 +515,7 @@ class Simulation:
                 s2 = self.p_sigma**2
                 up = np.zeros((3, npart))
                 grad = np.zeros((9, npart))
-                particles_on_points(self.p_pos, s2, self.p_pos, self.p_alpha, s2, self.ground, True, up, grad)
+                particles_on_points(self.p_pos, s2, self.p_pos, self._source_alpha(), s2, self.ground, True, up, grad)
                 vp += up
                 import os
                 if s.stretching != "none" and not os.environ.get("NOFIL"):
@@ -499,38 +548,48 @@ class Simulation:
             self.p_pos = np.ascontiguousarray(self.p_pos + self.dt * vp)
             if grad is not None and s.stretching != "none":
                 self.p_alpha = np.ascontiguousarray(self.p_alpha + self.dt * stretching_rate(grad, self.p_alpha, s.stretching))
+            if grad is not None and s.relaxation > 0.0:
+                self.p_alpha = np.ascontiguousarray(relax_to_vorticity(self.p_alpha, grad, s.relaxation))
             if not (np.all(np.isfinite(self.p_pos)) and np.all(np.isfinite(self.p_alpha))):
                 raise SolverDivergenceError(self.step_index, "particle state is not finite")
 
     def _shed_and_convert(self, te, n):
         s = self.settings
         self.wake_nodes = np.concatenate([self._te_convected[:, None], self.wake_nodes], axis=1)
-        self.wake_gamma = np.concatenate([self.gamma[:, -1][:, None], self.wake_gamma], axis=1)
+        self.wake_gamma = np.concatenate([self._gamma_ext(self.gamma)[:, -1][:, None], self.wake_gamma], axis=1)
         self.wake_birth = np.concatenate([[n], self.wake_birth])
         while self.wake_gamma.shape[1] > self.buffer_rows:
             k = self.wake_gamma.shape[1] - 1
-            new = []
+            birth = int(self.wake_birth[k])
+            pos, alpha, sigma, blade, span, born = [], [], [], [], [], []
             for b in range(self.nb):
                 up = self.wake_nodes[b, k - 1]
                 down = self.wake_nodes[b, k]
                 g = self.wake_gamma[b, k]
                 g_down = self.last_converted_gamma[b] if self.has_converted else None
                 g_up = self.wake_gamma[b, k - 1]
-                pos, alpha, sigma, closing = convert_row(up, down, g, g_down, g_up, s.particle_overlap)
+                p, a, sg, strip, frac, closing = convert_row(up, down, g, g_down, g_up, s.particle_overlap,
+                                                             s.max_particles_per_ring)
                 self.closing_gamma[b] = closing
                 self.last_converted_gamma[b] = g
-                new.append((pos, alpha, sigma, b))
+                pos.append(p.T)
+                alpha.append(a.T)
+                sigma.append(sg)
+                blade.append(np.full(sg.shape[0], b, dtype=np.int32))
+                # span tags: 0 .. n_spanwise-1 from root to tip; the hub strip is -1
+                span.append((strip - self.n_hub).astype(np.int32))
+                # the ring's upstream edge left the trailing edge one step after its downstream edge
+                born.append(birth + 1.0 - frac)
             self.has_converted = True
-            birth = int(self.wake_birth[k])
             self.wake_nodes = self.wake_nodes[:, :k]
             self.wake_gamma = self.wake_gamma[:, :k]
             self.wake_birth = self.wake_birth[:k]
-            self.p_pos = np.ascontiguousarray(np.concatenate([self.p_pos] + [p.T for p, _, _, _ in new], axis=1))
-            self.p_alpha = np.ascontiguousarray(np.concatenate([self.p_alpha] + [a.T for _, a, _, _ in new], axis=1))
-            self.p_sigma = np.concatenate([self.p_sigma] + [sg for _, _, sg, _ in new])
-            self.p_blade = np.concatenate([self.p_blade] + [np.full(self.ns, b, dtype=np.int32) for *_, b in new])
-            self.p_span = np.concatenate([self.p_span] + [np.arange(self.ns, dtype=np.int32)] * self.nb)
-            self.p_birth = np.concatenate([self.p_birth, np.full(self.ns * self.nb, birth, dtype=np.int64)])
+            self.p_pos = np.ascontiguousarray(np.concatenate([self.p_pos] + pos, axis=1))
+            self.p_alpha = np.ascontiguousarray(np.concatenate([self.p_alpha] + alpha, axis=1))
+            self.p_sigma = np.concatenate([self.p_sigma] + sigma)
+            self.p_blade = np.concatenate([self.p_blade] + blade)
+            self.p_span = np.concatenate([self.p_span] + span)
+            self.p_birth = np.concatenate([self.p_birth] + born)
 
     def _prune(self):
         s = self.settings

@@ -53,7 +53,8 @@ def ring_corners(nodes: np.ndarray) -> np.ndarray:
     return np.stack([a, b, c, d], axis=2).reshape(-1, 4, 3)
 
 
-def convert_row(up: np.ndarray, down: np.ndarray, gamma: np.ndarray, gamma_down, gamma_up, overlap: float):
+def convert_row(up: np.ndarray, down: np.ndarray, gamma: np.ndarray, gamma_down, gamma_up, overlap: float,
+                max_sub: int = 1):
     """Turn one row of rings into particles.
 
     up, down: (n+1, 3) node rows (upstream = closer to the blade); gamma: (n,) ring
@@ -61,7 +62,14 @@ def convert_row(up: np.ndarray, down: np.ndarray, gamma: np.ndarray, gamma_down,
     or None if none (free edge); gamma_up: (n,) of the buffer ring that stays in front, or
     None if nothing stays (free edge).
 
-    Returns positions (n, 3), strengths (n, 3), cores (n,), and the closing-filament
+    A ring much longer along the stream than it is wide is cut into up to `max_sub`
+    sub-rings of equal circulation along the stream (their shared edges carry nothing), so
+    that neighbouring particles are about as far apart along the stream as across it and
+    their cores can stay small: this keeps the tip vortex, whose rings are long and narrow,
+    from being smeared over a core of the size of a whole azimuth step.
+
+    Returns positions (P, 3), strengths (P, 3), cores (P,), strip index (P,), fractional
+    position of each particle from the upstream edge (P,), and the closing-filament
     circulation (n,) on the upstream edge (oriented up[k] -> up[k+1]).
     """
     n = gamma.shape[0]
@@ -76,20 +84,36 @@ def convert_row(up: np.ndarray, down: np.ndarray, gamma: np.ndarray, gamma_down,
     w_right = np.full(n, 0.5)
     w_left[0] = 1.0
     w_right[-1] = 1.0
-    alpha = (w_left * (gamma - g_left))[:, None] * dl_left + (w_right * (gamma - g_right))[:, None] * dl_right
+    side = (w_left * (gamma - g_left))[:, None] * dl_left + (w_right * (gamma - g_right))[:, None] * dl_right
     if gamma_down is None:
-        alpha += gamma[:, None] * dl_down
+        a_down = gamma[:, None] * dl_down
     else:
-        alpha += (0.5 * (gamma - gamma_down))[:, None] * dl_down
+        a_down = (0.5 * (gamma - gamma_down))[:, None] * dl_down
     if gamma_up is None:
-        alpha += gamma[:, None] * dl_up
+        a_up = gamma[:, None] * dl_up
         closing = np.zeros(n)
     else:
-        alpha += (0.5 * (gamma - gamma_up))[:, None] * dl_up
+        a_up = (0.5 * (gamma - gamma_up))[:, None] * dl_up
         closing = 0.5 * (gamma + gamma_up)
 
-    centroid = 0.25 * (up[:-1] + up[1:] + down[:-1] + down[1:])
     stream = 0.5 * (np.linalg.norm(dl_left, axis=1) + np.linalg.norm(dl_right, axis=1))
     span = 0.5 * (np.linalg.norm(dl_up, axis=1) + np.linalg.norm(dl_down, axis=1))
-    sigma = overlap * np.maximum(stream, span)
-    return centroid, alpha, sigma, closing
+    n_sub = np.clip(np.ceil(stream / np.maximum(span, 1e-300) - 1e-9), 1, max_sub).astype(int)
+    sigma_ring = overlap * np.maximum(stream / n_sub, span)
+
+    pos, alpha, sigma, strip, frac = [], [], [], [], []
+    for k in range(n):
+        m = n_sub[k]
+        f = (np.arange(m) + 0.5) / m  # 0 at the upstream edge, 1 at the downstream edge
+        mid_up = 0.5 * (up[k] + up[k + 1])
+        mid_down = 0.5 * (down[k] + down[k + 1])
+        pos.append(mid_up[None] + f[:, None] * (mid_down - mid_up)[None])
+        a = np.repeat((side[k] / m)[None], m, axis=0)
+        a[0] += a_up[k]
+        a[-1] += a_down[k]
+        alpha.append(a)
+        sigma.append(np.full(m, sigma_ring[k]))
+        strip.append(np.full(m, k))
+        frac.append(f)
+    return (np.concatenate(pos), np.concatenate(alpha), np.concatenate(sigma), np.concatenate(strip),
+            np.concatenate(frac), closing)

@@ -26,6 +26,7 @@ import numpy as np
 from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.lattice import build_local_lattice
+from ..kernels.linalg import lu_factor, lu_solve
 from ..kernels.particles import particles_on_points, relax_to_vorticity, stretching_rate
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
 from ..wake.rings import convert_row, grid_segments, ring_corners
@@ -151,7 +152,7 @@ class Simulation:
         self.max_speed_over_tip = 0.0
         self._lattice_cache: dict = {}
         self._influence_key = None
-        self._influence_inv = None
+        self._influence_lu = None
         self._check_clearance()
 
     # ------------------------------------------------------------------ helpers
@@ -206,7 +207,7 @@ class Simulation:
             return gamma
         return np.concatenate([gamma[..., :1], gamma], axis=-1)
 
-    def blade_geometry(self):
+    def blade_geometry(self, azimuth_rad: float | None = None):
         """Bound lattice of all blades at the current time, in the inertial frame.
 
         ring_nodes includes the hub strip (shaft to root cutout) when root_vortex='hub'.
@@ -220,7 +221,8 @@ class Simulation:
         nrm = np.empty((nb,) + lat.normals.shape)
         hub = self.hub
         for b in range(nb):
-            rot = _rotz(self.azimuth_rad + 2.0 * math.pi * b / nb)
+            psi = self.azimuth_rad if azimuth_rad is None else azimuth_rad
+            rot = _rotz(psi + 2.0 * math.pi * b / nb)
             rings[b] = ring_local @ rot.T + hub
             panels[b] = lat.panel_nodes @ rot.T + hub
             col[b] = lat.collocation @ rot.T + hub
@@ -344,6 +346,9 @@ class Simulation:
     def _influence(self, geo):
         key = (round(self.collective_deg, 12), round(self.hub_z, 12) if self.ground else None)
         if key != self._influence_key:
+            # The ground plane is normal to the shaft, so the matrix does not depend on the
+            # azimuth; build it at azimuth 0 so that it is the same bits whenever it is built.
+            geo = self.blade_geometry(azimuth_rad=0.0)
             nb, nc, ns, nsw = self.nb, self.nc, self.ns, self.nsw
             pts = geo["collocation"].reshape(-1, 3)
             nrm = geo["normals"].reshape(-1, 3)
@@ -356,13 +361,16 @@ class Simulation:
                 folded = a[..., 1:].copy()
                 folded[..., 0] += a[..., 0]
                 a = folded.reshape(nb * nc * ns, nb * nc * ns)
-            inv = np.linalg.inv(a)
-            if not np.all(np.isfinite(inv)):
+            try:
+                factors = lu_factor(np.ascontiguousarray(a))
+            except ZeroDivisionError:
+                factors = None
+            if factors is None or not np.all(np.isfinite(factors[0])):
                 raise SolverDivergenceError(self.step_index, "influence matrix is singular")
             self._influence_key = key
-            self._influence_inv = inv
+            self._influence_lu = factors
             assert a.shape == (nb * nc * ns, nb * nc * ns)
-        return self._influence_inv
+        return self._influence_lu
 
     def step(self) -> Loads:
         """Advance one time step; returns the loads at the current time."""
@@ -381,7 +389,8 @@ class Simulation:
         self._particle_velocity(col, u_wake)
         rel = u_wake + self.freestream - self._blade_velocity(col)
         rhs = -np.einsum("ij,ij->i", rel, nrm)
-        gamma = (self._influence(geo) @ rhs).reshape(self.nb, self.nc, self.ns)
+        lu, piv = self._influence(geo)
+        gamma = lu_solve(lu, piv, np.ascontiguousarray(rhs)).reshape(self.nb, self.nc, self.ns)
         if not np.all(np.isfinite(gamma)):
             raise SolverDivergenceError(n, "bound circulation is not finite")
         self.gamma_prev = self.gamma if n > 0 else np.zeros_like(gamma)
@@ -439,10 +448,12 @@ class Simulation:
         centres = 0.25 * (geo["panel_nodes"][:, :-1, :-1] + geo["panel_nodes"][:, :-1, 1:]
                           + geo["panel_nodes"][:, 1:, :-1] + geo["panel_nodes"][:, 1:, 1:])
         f_unst = self.rho * (dgdt * area)[..., None] * geo["normals"]
-        thrust = float(np.sum(force[:, 2]) + np.sum(f_unst[..., 2]))
+        # math.fsum: exactly rounded, so the totals do not depend on memory alignment
+        # (numpy's SIMD sums do), and seeded runs repeat to the last bit
+        thrust = math.fsum(force[:, 2]) + math.fsum(f_unst[..., 2].ravel())
         mom = np.cross(mid - hub, force)
         mom_u = np.cross(centres - hub, f_unst)
-        torque = -float(np.sum(mom[:, 2]) + np.sum(mom_u[..., 2]))
+        torque = -(math.fsum(mom[:, 2]) + math.fsum(mom_u[..., 2].ravel()))
 
         # strips of blade 0: spanwise segments go to their strip, streamwise ones half/half
         f0 = force[:per_blade]
@@ -470,7 +481,7 @@ class Simulation:
         if cd0 > 0.0 and self.omega > 0.0:
             # uniform profile drag on every blade strip, opposing rotation
             vt = self.omega * r_strip
-            torque += nb * float(np.sum(0.5 * self.rho * vt**2 * chord * cd0 * np.abs(width) * r_strip))
+            torque += nb * math.fsum(0.5 * self.rho * vt**2 * chord * cd0 * np.abs(width) * r_strip)
         gamma_strip = self.gamma[0, -1].copy()
         power = torque * self.omega
         A = math.pi * self.R**2
@@ -639,7 +650,7 @@ class Simulation:
         d = self.__dict__.copy()
         d["_lattice_cache"] = {}
         d["_influence_key"] = None
-        d["_influence_inv"] = None
+        d["_influence_lu"] = None
         return d
 
     # ------------------------------------------------------------------ runs

@@ -101,12 +101,25 @@ def convert_row(up: np.ndarray, down: np.ndarray, gamma: np.ndarray, gamma_down,
     n_sub = np.clip(np.ceil(stream / np.maximum(span, 1e-300) - 1e-9), 1, max_sub).astype(int)
     sigma_ring = overlap * np.maximum(stream / n_sub, span)
 
+    # Across the span a particle sits at the ring's centre, except in the two end strips,
+    # whose free side edge carries the whole trailing (tip, root) vortex: there it sits
+    # where the two side edges' trailing strengths balance, so the tip vortex is not moved
+    # inboard by half a strip.
+    s_left = np.abs(w_left * (gamma - g_left)) * np.linalg.norm(dl_left, axis=1)
+    s_right = np.abs(w_right * (gamma - g_right)) * np.linalg.norm(dl_right, axis=1)
+    across = np.full(n, 0.5)
+    for k in {0, n - 1}:
+        total = s_left[k] + s_right[k]
+        if total > 0.0:
+            across[k] = s_right[k] / total
+
     pos, alpha, sigma, strip, frac = [], [], [], [], []
     for k in range(n):
         m = n_sub[k]
         f = (np.arange(m) + 0.5) / m  # 0 at the upstream edge, 1 at the downstream edge
-        mid_up = 0.5 * (up[k] + up[k + 1])
-        mid_down = 0.5 * (down[k] + down[k + 1])
+        c = across[k]
+        mid_up = (1.0 - c) * up[k] + c * up[k + 1]
+        mid_down = (1.0 - c) * down[k] + c * down[k + 1]
         pos.append(mid_up[None] + f[:, None] * (mid_down - mid_up)[None])
         a = np.repeat((side[k] / m)[None], m, axis=0)
         a[0] += a_up[k]

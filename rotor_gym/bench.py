@@ -1,0 +1,134 @@
+"""What `rotor-gym bench` measures (see README, "Performance").
+
+- kernel: vortex-particle velocity+gradient interactions per second of the production
+  kernel beside a plain structure-of-arrays numba loop doing the same arithmetic, on the
+  same inputs in the same process (median of repeats; the ratio is what we track);
+- compile: JIT compile time of every kernel in a fresh process with an empty cache, and
+  the first-call time here (cache load), both apart from the step timings;
+- hover: steps per second and wall time of the Caradonna-Tung hover at the defaults;
+- memory: peak resident set size of this process.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+
+def machine() -> dict:
+    cpu = platform.processor() or "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    import numba
+
+    return {"cpu": cpu, "cores": os.cpu_count(), "numba_threads": numba.get_num_threads(),
+            "python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__}
+
+
+def warm_up(ground: bool = True) -> float:
+    """Compile (or load from cache) every kernel with a tiny run; returns seconds."""
+    from .geometry.presets import get_rotor
+    from .solver.settings import SolverSettings
+    from .solver.uvlm import Simulation
+
+    t0 = time.perf_counter()
+    settings = SolverSettings(n_spanwise=3, n_chordwise=1, dpsi_deg=30.0, buffer_rows=1)
+    for height in ((None, 2.0) if ground else (None,)):
+        sim = Simulation(get_rotor("caradonna-tung"), 8.0, settings, height_over_R=height)
+        for _ in range(4):
+            sim.step()
+    return time.perf_counter() - t0
+
+
+def _time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def kernel_throughput(n: int, repeats: int = 5) -> dict:
+    from .kernels.particles import particles_on_points, plain_soa_velocity_gradient
+
+    rng = np.random.default_rng(0)
+    pos = np.ascontiguousarray(rng.normal(size=(3, n)))
+    alpha = np.ascontiguousarray(rng.normal(size=(3, n)))
+    s2 = rng.uniform(0.01, 0.1, n)
+    u = np.zeros((3, n))
+    g = np.zeros((9, n))
+    comp = [pos[0].copy(), pos[1].copy(), pos[2].copy()]
+    acomp = [alpha[0].copy(), alpha[1].copy(), alpha[2].copy()]
+    ux, uy, uz = np.zeros(n), np.zeros(n), np.zeros(n)
+
+    def prod():
+        particles_on_points(pos, s2, pos, alpha, s2, False, True, u, g)
+
+    def plain():
+        plain_soa_velocity_gradient(*comp, s2, *comp, *acomp, s2, ux, uy, uz, g)
+
+    prod()
+    plain()
+    t_prod = _time(prod, repeats)
+    t_plain = _time(plain, repeats)
+    return {
+        "n_particles": n,
+        "production_interactions_per_s": n * n / t_prod,
+        "plain_soa_interactions_per_s": n * n / t_plain,
+        "ratio_production_over_plain": t_plain / t_prod,
+    }
+
+
+def compile_time_fresh() -> float:
+    """Seconds to JIT-compile every kernel in a new process with an empty numba cache."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        code = "import rotor_gym.bench as b; print(b.warm_up())"
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        return float(out.stdout.strip().splitlines()[-1])
+
+
+def hover_timing(revolutions: float, quick: bool) -> dict:
+    from .geometry.presets import get_rotor
+    from .solver.settings import SolverSettings
+    from .solver.uvlm import Simulation
+
+    settings = SolverSettings(n_spanwise=6, dpsi_deg=30.0) if quick else SolverSettings()
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, settings)
+    result = sim.run(revolutions)
+    steps = len(result.CT_history)
+    return {
+        "case": "caradonna-tung, 8 deg, defaults" if not quick else "caradonna-tung, 8 deg, quick settings",
+        "revolutions": revolutions,
+        "steps": steps,
+        "wall_time_s": result.wall_time_s,
+        "steps_per_s": steps / result.wall_time_s,
+        "final_particles": result.n_particles,
+        "CT": result.CT,
+    }
+
+
+def run_benchmarks(quick: bool = False, revolutions: float = 10.0) -> dict:
+    report = {"machine": machine()}
+    t_first = warm_up()
+    report["compile"] = {"first_call_this_process_s": t_first,
+                         "fresh_compile_s": compile_time_fresh() if not quick else None}
+    report["kernel"] = kernel_throughput(1000 if quick else 8000, repeats=3 if quick else 7)
+    report["hover"] = hover_timing(1.0 if quick else revolutions, quick)
+    report["memory"] = {"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
+    return report

@@ -1,0 +1,66 @@
+"""Solver contracts: input validation, divergence detection, state round trips."""
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+
+from rotor_gym import Simulation, SolverDivergenceError, SolverSettings, get_rotor
+
+CHEAP = SolverSettings(n_spanwise=4, n_chordwise=1, dpsi_deg=30.0)
+
+
+@pytest.mark.parametrize("value", [30.5, -31.0, float("nan"), float("inf")])
+def test_collective_outside_limits_is_rejected(value):
+    with pytest.raises(ValueError, match="collective_deg"):
+        Simulation(get_rotor("caradonna-tung"), value, CHEAP)
+
+
+@pytest.mark.parametrize("field,value", [("n_spanwise", 0), ("n_chordwise", 0), ("dpsi_deg", 0.0),
+                                         ("dpsi_deg", float("nan")), ("particle_overlap", -1.0),
+                                         ("stretching", "sideways"), ("relaxation", 2.0)])
+def test_bad_settings_name_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        SolverSettings(**{field: value})
+
+
+def test_fixed_surface_needs_a_time_step():
+    from rotor_gym import FixedWing
+
+    with pytest.raises(ValueError, match="dt_s"):
+        Simulation(FixedWing(span_m=4, chord_m=1), 2.0)
+
+
+def test_non_finite_state_raises_divergence_error_naming_the_step():
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP)
+    for _ in range(5):
+        sim.step()
+    sim.p_alpha[0, 0] = np.nan
+    with pytest.raises(SolverDivergenceError, match="step 5") as info:
+        sim.step()
+    assert info.value.step == 5
+
+
+def test_runaway_wake_velocity_raises_divergence_error():
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP.with_(max_speed_over_tip=1.0))
+    for _ in range(4):
+        sim.step()
+    assert sim.n_particles > 0
+    sim.p_alpha *= 1e6  # an absurd wake, far beyond any tip speed
+    with pytest.raises(SolverDivergenceError, match="wake velocity"):
+        for _ in range(3):
+            sim.step()
+
+
+def test_snapshot_restore_and_pickle_reproduce_the_trajectory_exactly():
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP)
+    for _ in range(8):
+        sim.step()
+    state = sim.snapshot()
+    clone = pickle.loads(pickle.dumps(sim))
+    a = [sim.step().thrust_n for _ in range(5)]
+    b = [clone.step().thrust_n for _ in range(5)]
+    sim.restore(state)
+    c = [sim.step().thrust_n for _ in range(5)]
+    assert a == b == c

@@ -100,7 +100,8 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=n_steps, desc=f"{getattr(sim.rotor, 'name', 'rotor')}", unit="step", leave=False)
+        bar = tqdm(total=n_steps, desc=f"{getattr(sim.rotor, 'name', 'rotor')}", unit="step", leave=False,
+                   disable=None, mininterval=1.0)
     loads = None
     try:
         for i in range(n_steps):

@@ -479,9 +479,11 @@ class Simulation:
 
         cd0 = self.settings.profile_drag_cd0
         if cd0 > 0.0 and self.omega > 0.0:
-            # uniform profile drag on every blade strip, opposing rotation
-            vt = self.omega * r_strip
-            torque += nb * math.fsum(0.5 * self.rho * vt**2 * chord * cd0 * np.abs(width) * r_strip)
+            # uniform profile drag on every blade strip, opposing rotation: the strip's
+            # torque is 1/2 rho Omega^2 c cd0 times the integral of r^3 over the strip
+            rn = lat.span_nodes_m
+            r4 = np.abs(rn[1:] ** 4 - rn[:-1] ** 4) / 4.0
+            torque += nb * math.fsum(0.5 * self.rho * self.omega**2 * chord * cd0 * r4)
         gamma_strip = self.gamma[0, -1].copy()
         power = torque * self.omega
         A = math.pi * self.R**2

@@ -1,0 +1,50 @@
+"""The rotor-gym command line."""
+
+import json
+import subprocess
+import sys
+
+import meshio
+import numpy as np
+
+from rotor_gym.cli import main
+
+QUICK = ["--revolutions", "1", "--dpsi", "30", "--n-spanwise", "4", "--n-chordwise", "1", "--no-progress"]
+
+
+def test_rotors_lists_presets(capsys):
+    assert main(["rotors", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["caradonna-tung"]["n_blades"] == 2
+
+
+def test_hover_json_is_one_object_with_the_documented_fields(capsys, tmp_path):
+    assert main(["hover", "--rotor", "caradonna-tung", "--collective", "8", *QUICK, "--json", "--vtk", str(tmp_path)]) == 0
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1
+    d = json.loads(out[0])
+    for key in ("rotor", "collective_deg", "revolutions", "dpsi_deg", "CT", "CQ", "CP", "FM", "CT_history",
+                "spanwise", "tip_vortex", "n_particles", "wall_time_s"):
+        assert key in d
+    assert len(d["CT_history"]) == 12
+    assert set(d["spanwise"]) >= {"r_over_R", "cl", "gamma"}
+    assert set(d["tip_vortex"]) == {"wake_age_deg", "r_over_R", "z_over_R"}
+    blades = meshio.read(tmp_path / "blades.vtu")
+    particles = meshio.read(tmp_path / "particles.vtu")
+    assert blades.cells[0].type == "quad"
+    assert particles.points.shape[0] == d["n_particles"]
+    for field in ("alpha", "alpha_magnitude", "sigma", "age_deg", "blade", "span_index", "birth_step"):
+        assert field in particles.point_data
+    np.testing.assert_allclose(particles.point_data["alpha_magnitude"],
+                               np.linalg.norm(particles.point_data["alpha"], axis=1))
+
+
+def test_bad_input_exits_2_naming_the_field(capsys):
+    assert main(["hover", "--collective", "45", *QUICK]) == 2
+    err = capsys.readouterr().err
+    assert "collective_deg" in err and "[-30.0, 30.0]" in err
+
+
+def test_console_script_runs():
+    out = subprocess.run([sys.executable, "-m", "rotor_gym", "rotors"], capture_output=True, text=True, check=True)
+    assert "caradonna-tung" in out.stdout

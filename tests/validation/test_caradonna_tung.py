@@ -1,0 +1,61 @@
+"""Caradonna & Tung (1981) hover rotor at the default settings (slow: minutes each).
+
+Measured: C_T = 0.00459 at 8 deg collective, 1250 rpm (validation.md). Run with
+`pytest -m slow tests/validation`.
+"""
+
+import numpy as np
+import pytest
+
+from rotor_gym import Simulation, SolverSettings, get_rotor
+from rotor_gym.theory import ideal_power_coefficient
+
+pytestmark = pytest.mark.slow
+
+MEASURED_CT_8DEG = 0.00459
+
+
+@pytest.fixture(scope="module")
+def hover8():
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0)
+    return sim.run(10.0)
+
+
+def test_thrust_at_8_deg_within_10_percent_of_measurement(hover8):
+    assert abs(hover8.CT / MEASURED_CT_8DEG - 1.0) < 0.10
+
+
+def test_thrust_steady_over_the_last_revolution(hover8):
+    assert hover8.CT_last_rev_variation < 0.02
+
+
+def test_power_above_momentum_ideal(hover8):
+    assert hover8.FM < 1.0 and hover8.CP > ideal_power_coefficient(hover8.CT)
+
+
+def test_tip_vortex_contracts_to_between_0_8_and_0_9(hover8):
+    """validation.md: tip-vortex contraction settles near r/R = 0.8-0.9 (ideal 0.707)."""
+    tv = hover8.tip_vortex
+    age = np.asarray(tv["wake_age_deg"])
+    r = np.asarray(tv["r_over_R"])
+    z = np.asarray(tv["z_over_R"])
+    settled = (age > 360) & (age < 720)
+    assert 0.78 < np.median(r[settled]) < 0.92
+    # slow descent until the next blade passes (180 deg), faster after
+    early = np.polyfit(age[(age > 30) & (age < 170)], z[(age > 30) & (age < 170)], 1)[0]
+    late = np.polyfit(age[(age > 200) & (age < 500)], z[(age > 200) & (age < 500)], 1)[0]
+    assert 0 < early < late
+
+
+@pytest.mark.parametrize("collective", [5.0, 12.0])
+def test_other_collectives_run_and_order(collective, hover8):
+    res = Simulation(get_rotor("caradonna-tung"), collective).run(10.0)
+    assert res.FM < 1.0
+    assert (res.CT < hover8.CT) if collective < 8 else (res.CT > hover8.CT)
+
+
+def test_convergence_doubling_spanwise_rings_and_halving_the_step():
+    """About half an hour on two cores."""
+    base = Simulation(get_rotor("caradonna-tung"), 8.0).run(10.0)
+    fine = Simulation(get_rotor("caradonna-tung"), 8.0, SolverSettings(n_spanwise=24, dpsi_deg=5.0)).run(10.0)
+    assert abs(fine.CT / base.CT - 1.0) < 0.03

@@ -6,6 +6,7 @@
 - compile: JIT compile time of every kernel in a fresh process with an empty cache, and
   the first-call time here (cache load), both apart from the step timings;
 - hover: steps per second and wall time of the Caradonna-Tung hover at the defaults;
+- ground_effect_cost: one step with ground images over one without, same state;
 - memory: peak resident set size of this process.
 """
 
@@ -123,6 +124,31 @@ def hover_timing(revolutions: float, quick: bool) -> dict:
     }
 
 
+def ground_cost_ratio(quick: bool) -> dict:
+    """Cost of one step with ground images over one without, at the same particle count:
+    the same state is stepped with and without the image system (median of repeats)."""
+    from .geometry.presets import get_rotor
+    from .solver.settings import SolverSettings
+    from .solver.uvlm import Simulation
+
+    settings = SolverSettings(n_spanwise=6, dpsi_deg=30.0) if quick else SolverSettings()
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, settings, height_over_R=3.0)
+    sim.run(1.0 if quick else 3.0)
+    state = sim.snapshot()
+    times = {}
+    for ground in (True, False):
+        def one_step():
+            sim.restore(state)
+            sim.ground = ground
+            sim.step()
+
+        one_step()
+        times[ground] = _time(one_step, 3 if quick else 7)
+    sim.ground = True
+    return {"n_particles": int(state["p_sigma"].shape[0]), "step_s_with_ground": times[True],
+            "step_s_without_ground": times[False], "ratio_with_over_without": times[True] / times[False]}
+
+
 def run_benchmarks(quick: bool = False, revolutions: float = 10.0) -> dict:
     report = {"machine": machine()}
     t_first = warm_up()
@@ -130,5 +156,6 @@ def run_benchmarks(quick: bool = False, revolutions: float = 10.0) -> dict:
                          "fresh_compile_s": compile_time_fresh() if not quick else None}
     report["kernel"] = kernel_throughput(1000 if quick else 8000, repeats=3 if quick else 7)
     report["hover"] = hover_timing(1.0 if quick else revolutions, quick)
+    report["ground_effect_cost"] = ground_cost_ratio(quick)
     report["memory"] = {"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
     return report

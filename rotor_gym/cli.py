@@ -40,9 +40,10 @@ def cmd_hover(args):
     from .solver.uvlm import Simulation
 
     rotor = get_rotor(args.rotor)
-    sim = Simulation(rotor, args.collective, _settings_from_args(args), climb_velocity_m_s=args.climb_velocity)
+    sim = Simulation(rotor, args.collective, _settings_from_args(args), climb_velocity_m_s=args.climb_velocity,
+                     height_over_R=args.height)
     result = sim.run(args.revolutions, ramp_revolutions=min(args.ramp_revolutions, args.revolutions),
-                     progress=not args.no_progress)
+                     progress=not args.no_progress, thrust_coefficient=args.thrust_coefficient)
     if args.vtk:
         paths = write_vtk(sim, args.vtk)
         print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
@@ -51,12 +52,42 @@ def cmd_hover(args):
         return 0
     print(f"rotor            {result.rotor}")
     print(f"collective       {result.collective_deg:g} deg, {result.revolutions:g} revolutions, dpsi {result.dpsi_deg:g} deg")
+    if result.height_over_R is not None:
+        print(f"height           z/R = {result.height_over_R:g} above the ground")
+    if result.thrust_coefficient_target is not None:
+        state = "converged" if result.trim_converged else "NOT converged"
+        print(f"trim             C_T target {result.thrust_coefficient_target:g}: {state}, collective {result.collective_deg:.3f} deg")
     print(f"C_T              {result.CT:.6f}   (variation over the last revolution {100 * result.CT_last_rev_variation:.2f} %)")
     print(f"C_Q = C_P        {result.CQ:.7f}")
     print(f"figure of merit  {result.FM:.4f}")
     print(f"thrust, torque   {result.thrust_n:.2f} N, {result.torque_nm:.3f} N m, power {result.power_w / 1000:.3f} kW")
     print(f"particles        {result.n_particles} (pruned {result.n_pruned})")
     print(f"wall time        {result.wall_time_s:.1f} s")
+    return 0
+
+
+def cmd_ground_effect(args):
+    from .geometry.presets import get_rotor
+    from .studies import ground_effect_sweep, plot_ground_effect
+
+    try:
+        heights = [float(h) for h in args.heights.split(",") if h.strip()]
+    except ValueError:
+        raise ValueError(f"heights must be comma-separated numbers, got {args.heights!r}") from None
+    sweep = ground_effect_sweep(get_rotor(args.rotor), heights, collective_deg=args.collective,
+                                thrust_coefficient=args.thrust_coefficient, settings=_settings_from_args(args),
+                                revolutions=args.revolutions, progress=not args.no_progress)
+    if args.plot:
+        plot_ground_effect(sweep, args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(sweep))
+        return 0
+    ratio = "T_IGE_over_T_OGE" if sweep["mode"] == "fixed_collective" else "P_IGE_over_P_OGE"
+    print(f"{sweep['rotor']}, {sweep['mode']}, OGE C_T {sweep['oge']['CT']:.6f}, C_P {sweep['oge']['CP']:.7f}")
+    print(f"{'z/R':>6} {'C_T':>10} {'C_P':>11} {'collective':>10} {ratio:>18}")
+    for row in sweep["heights"]:
+        print(f"{row['height_over_R']:6.2f} {row['CT']:10.6f} {row['CP']:11.7f} {row['collective_deg']:10.3f} {row[ratio]:18.4f}")
     return 0
 
 
@@ -96,10 +127,29 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--climb-velocity", type=float, default=0.0, help="axial climb velocity, m/s")
     h.add_argument("--cd0", type=float, default=0.0, help="uniform profile-drag coefficient (0: inviscid)")
     h.add_argument("--ramp-revolutions", type=float, default=1.0, help="start-up collective ramp, revolutions")
+    h.add_argument("--height", type=float, default=None, metavar="Z_OVER_R",
+                   help="hub height over the ground in rotor radii (omit: out of ground effect)")
+    h.add_argument("--thrust-coefficient", type=float, default=None, metavar="CT_TARGET",
+                   help="trim the collective to this C_T (the --collective value is the first guess)")
     h.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     h.add_argument("--vtk", metavar="DIR", help="write blades.vtu and particles.vtu into DIR")
     h.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     h.set_defaults(func=cmd_hover)
+
+    g = sub.add_parser("ground-effect", help="sweep hub heights: thrust or power ratio in ground effect")
+    g.add_argument("--rotor", default="caradonna-tung")
+    g.add_argument("--heights", default="0.5,0.75,1,1.5,2,3", help="comma-separated z/R values")
+    g.add_argument("--collective", type=float, default=8.0, help="fixed collective, deg (first guess when trimming)")
+    g.add_argument("--thrust-coefficient", type=float, default=None, help="fixed thrust: trim every run to this C_T")
+    g.add_argument("--revolutions", type=float, default=10.0)
+    g.add_argument("--dpsi", type=float, default=10.0)
+    g.add_argument("--n-spanwise", type=int, default=12)
+    g.add_argument("--n-chordwise", type=int, default=4)
+    g.add_argument("--cd0", type=float, default=0.0)
+    g.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    g.add_argument("--plot", metavar="FILE.png", help="write the ratio beside Cheeseman-Bennett and Hayden")
+    g.add_argument("--no-progress", action="store_true")
+    g.set_defaults(func=cmd_ground_effect)
 
     b = sub.add_parser("bench", help="kernel throughput, hover steps/s, compile time, memory")
     b.add_argument("--json", action="store_true")

@@ -48,3 +48,29 @@ def test_bad_input_exits_2_naming_the_field(capsys):
 def test_console_script_runs():
     out = subprocess.run([sys.executable, "-m", "rotor_gym", "rotors"], capture_output=True, text=True, check=True)
     assert "caradonna-tung" in out.stdout
+
+
+def test_bench_quick_reports_every_section(capsys):
+    assert main(["bench", "--quick", "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert set(report) >= {"machine", "compile", "kernel", "hover", "ground_effect_cost", "memory"}
+    assert report["kernel"]["production_interactions_per_s"] > 0
+    assert report["ground_effect_cost"]["ratio_with_over_without"] > 1.0
+
+
+def test_ground_effect_command_json_and_plot(capsys, tmp_path):
+    png = tmp_path / "ge.png"
+    args = ["ground-effect", "--heights", "1,3", "--revolutions", "2", "--dpsi", "30", "--n-spanwise", "4",
+            "--n-chordwise", "1", "--no-progress", "--json", "--plot", str(png)]
+    assert main(args) == 0
+    d = json.loads(capsys.readouterr().out.strip())
+    assert d["mode"] == "fixed_collective" and len(d["heights"]) == 2
+    assert png.stat().st_size > 1000
+
+
+def test_hover_trim_fields_in_json(capsys):
+    assert main(["hover", *QUICK, "--height", "1.5", "--thrust-coefficient", "0.004", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["height_over_R"] == 1.5
+    assert d["thrust_coefficient_target"] == 0.004
+    assert isinstance(d["trim_converged"], bool)

@@ -31,7 +31,32 @@ CARADONNA_TUNG = Rotor(
     ),
 )
 
-PRESETS: dict[str, Rotor] = {r.name: r for r in (CARADONNA_TUNG,)}
+# A four-bladed, untwisted NACA 0012 tail rotor of Westland Lynx scale, for the thesis's
+# ground-effect case (Light 1993). The measured rotor's geometry is not in our references,
+# so this is NOT that rotor:
+# - radius 1.105 m: the Lynx tail-rotor diameter of 2.21 m (published aircraft data);
+# - 4 blades, untwisted NACA 0012: validation.md;
+# - chord 0.18 m: assumed, solidity 0.207, inside the 0.15-0.25 typical of tail rotors;
+# - 1900 rpm: assumed, tip speed 220 m/s, typical of tail rotors (200-230 m/s);
+# - root cutout 0.2 R and no precone: assumed, as for the Caradonna-Tung preset.
+GENERIC_TAIL_ROTOR = Rotor(
+    name="generic-tail-rotor-4b",
+    radius_m=1.105,
+    chord_m=0.18,
+    n_blades=4,
+    root_cutout_r_over_R=0.2,
+    twist_deg=0.0,
+    airfoil="NACA0012",
+    precone_deg=0.0,
+    rpm=1900.0,
+    air_density_kg_m3=1.225,
+    description=(
+        "Generic 4-blade untwisted NACA 0012 tail rotor at Lynx scale (R = 1.105 m); chord, rpm "
+        "and root cutout are assumptions, not the geometry of any measured rotor."
+    ),
+)
+
+PRESETS: dict[str, Rotor] = {r.name: r for r in (CARADONNA_TUNG, GENERIC_TAIL_ROTOR)}
 
 
 def get_rotor(name: str) -> Rotor:

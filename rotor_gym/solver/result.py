@@ -37,6 +37,8 @@ class SimulationResult:
     max_particle_speed_over_tip: float
     height_over_R: float | None
     climb_velocity_m_s: float
+    thrust_coefficient_target: float | None
+    trim_converged: bool | None
     wall_time_s: float
     settings: dict = field(default_factory=dict)
 
@@ -85,7 +87,7 @@ def startup_collective(target_deg: float, step: int, ramp_steps: int) -> float:
 
 
 def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, progress: bool = False,
-                   callback=None) -> SimulationResult:
+                   callback=None, thrust_coefficient: float | None = None) -> SimulationResult:
     if not (isinstance(revolutions, (int, float)) and math.isfinite(revolutions) and 0 < revolutions <= 1000):
         raise ValueError(f"revolutions must be in (0, 1000], got {revolutions!r}")
     if not (isinstance(ramp_revolutions, (int, float)) and 0 <= ramp_revolutions <= revolutions):
@@ -94,6 +96,11 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
     n_steps = max(1, int(round(revolutions * n_rev)))
     target = sim.collective_deg
     ramp_steps = int(round(ramp_revolutions * n_rev)) if sim.step_index == 0 else 0
+    trim = None
+    if thrust_coefficient is not None:
+        from .trim import ThrustTrim
+
+        trim = ThrustTrim(thrust_coefficient, getattr(sim.rotor, "solidity", 0.1), sim.nb, n_rev)
     t0 = time.perf_counter()
     ct, cq, thrust, torque, power = [], [], [], [], []
     bar = None
@@ -109,6 +116,8 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
                 sim.set_controls(collective_deg=startup_collective(target, i, ramp_steps))
                 if i == 0:
                     sim.prev_collective_deg = sim.collective_deg
+            elif trim is not None:
+                sim.set_controls(collective_deg=trim.collective(i, ct, target if i == ramp_steps else sim.collective_deg))
             elif i == ramp_steps:
                 sim.set_controls(collective_deg=target)
             loads = sim.step()
@@ -158,6 +167,8 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
         max_particle_speed_over_tip=float(sim.max_speed_over_tip),
         height_over_R=(sim.hub_z / sim.R) if sim.ground else None,
         climb_velocity_m_s=float(sim.climb_velocity_m_s),
+        thrust_coefficient_target=thrust_coefficient,
+        trim_converged=None if trim is None else bool(trim.converged(ct)),
         wall_time_s=float(wall),
         settings=asdict(sim.settings),
     )

@@ -656,13 +656,17 @@ class Simulation:
         return d
 
     # ------------------------------------------------------------------ runs
-    def run(self, revolutions: float = 10.0, *, ramp_revolutions: float = 1.0, progress: bool = False, callback=None):
+    def run(self, revolutions: float = 10.0, *, ramp_revolutions: float = 1.0, progress: bool = False,
+            callback=None, thrust_coefficient: float | None = None):
         """Run whole revolutions and return a SimulationResult.
 
         From a fresh start the collective rises from 0 over `ramp_revolutions` (see
-        `result.startup_collective`); loads are averaged over the last revolution.
+        `result.startup_collective`); loads are averaged over the last revolution. With
+        `thrust_coefficient`, the collective is then trimmed to that C_T (solver/trim.py);
+        the result's collective_deg is the trimmed one and trim_converged says whether the
+        mean C_T of the last revolution is within 1 % of the target.
         """
         from .result import run_simulation
 
         return run_simulation(self, revolutions, ramp_revolutions=ramp_revolutions, progress=progress,
-                              callback=callback)
+                              callback=callback, thrust_coefficient=thrust_coefficient)

@@ -1,5 +1,6 @@
 """Closed-form rotor theory used as cross-checks."""
 
+from .ground_effect import cheeseman_bennett_power_ratio, cheeseman_bennett_thrust_ratio, hayden_power_ratio
 from .momentum import (
     climb_induced_ratio,
     figure_of_merit,
@@ -8,4 +9,13 @@ from .momentum import (
     profile_power_coefficient,
 )
 
-__all__ = ["hover_inflow_ratio", "ideal_power_coefficient", "figure_of_merit", "climb_induced_ratio", "profile_power_coefficient"]
+__all__ = [
+    "cheeseman_bennett_thrust_ratio",
+    "cheeseman_bennett_power_ratio",
+    "hayden_power_ratio",
+    "hover_inflow_ratio",
+    "ideal_power_coefficient",
+    "figure_of_merit",
+    "climb_induced_ratio",
+    "profile_power_coefficient",
+]

@@ -1,0 +1,63 @@
+"""Ground effect by images (physics.md sec. 5, 9) on a cheap discretisation."""
+
+import numpy as np
+import pytest
+
+from rotor_gym import Simulation, SolverSettings, get_rotor
+from rotor_gym.studies import ground_effect_sweep
+from rotor_gym.theory import cheeseman_bennett_power_ratio, hayden_power_ratio
+
+CHEAP = SolverSettings(n_spanwise=6, n_chordwise=2, dpsi_deg=20.0)
+ROTOR = get_rotor("caradonna-tung")
+
+
+def test_no_flow_through_the_ground_from_the_whole_vortex_system():
+    """Bound rings, buffer rings, closing filaments, particles and all their images."""
+    sim = Simulation(ROTOR, 8.0, CHEAP, height_over_R=0.6)
+    for _ in range(40):
+        sim.step()
+    assert sim.n_particles > 100
+    rng = np.random.default_rng(0)
+    pts = np.column_stack([rng.uniform(-2, 2, size=(400, 2)) * sim.R, np.zeros(400)])
+    u = sim.induced_velocity(pts)
+    scale = np.max(np.linalg.norm(u, axis=1))
+    assert scale > 0.1
+    assert np.max(np.abs(u[:, 2])) < 1e-10 * scale
+
+
+@pytest.mark.parametrize("height", [0.0, -1.0, float("nan")])
+def test_bad_height_is_rejected(height):
+    with pytest.raises(ValueError, match="height_over_R"):
+        Simulation(ROTOR, 8.0, CHEAP, height_over_R=height)
+
+
+def test_blades_that_would_reach_the_ground_are_rejected():
+    import dataclasses
+
+    drooped = dataclasses.replace(ROTOR, precone_deg=-10.0)  # tips 0.17 R below the hub
+    with pytest.raises(ValueError, match="at or below the ground"):
+        Simulation(drooped, 8.0, CHEAP, height_over_R=0.1)
+
+
+def test_unreachable_thrust_target_reports_no_convergence():
+    res = Simulation(ROTOR, 8.0, CHEAP).run(4.0, thrust_coefficient=0.04)
+    assert res.trim_converged is False
+    assert res.CT < 0.04
+
+
+def test_thrust_rises_near_the_ground_at_fixed_collective():
+    sweep = ground_effect_sweep(ROTOR, [0.5, 1.0, 3.0], collective_deg=8.0, settings=CHEAP, revolutions=5.0)
+    ratios = [r["T_IGE_over_T_OGE"] for r in sweep["heights"]]
+    assert ratios[0] > ratios[1] > ratios[2]
+    assert abs(ratios[2] - 1.0) < 0.03
+    for r in sweep["heights"]:
+        assert r["max_particle_speed_over_tip"] < 1.0
+
+
+def test_trimmed_power_ratio_falls_towards_the_ground():
+    ct = 0.0045
+    sweep = ground_effect_sweep(ROTOR, [0.75, 2.0], thrust_coefficient=ct, settings=CHEAP, revolutions=8.0)
+    p = [r["P_IGE_over_P_OGE"] for r in sweep["heights"]]
+    assert p[0] < p[1] < 1.02
+    # the empirical curves bracket the physics loosely: both say tens of percent at 0.75 R
+    assert p[0] < 0.5 * (cheeseman_bennett_power_ratio(0.75) + hayden_power_ratio(0.75)) + 0.15

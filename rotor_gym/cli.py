@@ -48,7 +48,7 @@ def cmd_hover(args):
         paths = write_vtk(sim, args.vtk)
         print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     if args.json:
-        print(json.dumps(result.to_dict()))
+        print(json.dumps(result.to_dict(), allow_nan=False))
         return 0
     print(f"rotor            {result.rotor}")
     print(f"collective       {result.collective_deg:g} deg, {result.revolutions:g} revolutions, dpsi {result.dpsi_deg:g} deg")
@@ -81,7 +81,9 @@ def cmd_ground_effect(args):
         plot_ground_effect(sweep, args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
     if args.json:
-        print(json.dumps(sweep))
+        from .solver.result import _finite_or_none
+
+        print(json.dumps(_finite_or_none(sweep), allow_nan=False))
         return 0
     ratio = "T_IGE_over_T_OGE" if sweep["mode"] == "fixed_collective" else "P_IGE_over_P_OGE"
     print(f"{sweep['rotor']}, {sweep['mode']}, OGE C_T {sweep['oge']['CT']:.6f}, C_P {sweep['oge']['CP']:.7f}")

@@ -43,7 +43,19 @@ class SimulationResult:
     settings: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        """Plain types only; a non-finite number (an undefined FM, say) becomes None so that
+        the JSON output stays standard JSON."""
+        return _finite_or_none(asdict(self))
+
+
+def _finite_or_none(value):
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    return value
 
 
 def tip_vortex_path(sim, blade: int = 0) -> dict:

@@ -186,6 +186,31 @@ def stretching_rate(grad: np.ndarray, alpha: np.ndarray, scheme: str) -> np.ndar
     raise ValueError(f"stretching must be one of ['classic', 'none', 'transposed'], got {scheme!r}")
 
 
+def stretch_step(alpha: np.ndarray, grad: np.ndarray, dt: float, scheme: str) -> np.ndarray:
+    """Advance d(alpha)/dt = M alpha over dt with the gradient frozen, by the Cayley
+    (implicit-midpoint) map alpha <- (I - dt/2 M)^-1 (I + dt/2 M) alpha.
+
+    M is grad (classic) or its transpose. Inside a vortex core the gradient is mostly
+    rotation, and explicit Euler multiplies |alpha| by sqrt(1 + (omega dt / 2)^2) every step:
+    a spurious exponential growth once omega dt is of order one, which a 10 deg step reaches
+    in the tip and starting vortices. The Cayley map turns a rotation into an exact rotation
+    (no growth) and a strain into its second-order Pade approximation of exp(M dt).
+    """
+    if scheme == "none":
+        return alpha
+    g = grad.reshape(3, 3, -1)
+    if scheme == "transposed":
+        m = np.transpose(g, (2, 1, 0))  # (N, i, j) = du_j/dx_i
+    elif scheme == "classic":
+        m = np.transpose(g, (2, 0, 1))  # (N, i, j) = du_i/dx_j
+    else:
+        raise ValueError(f"stretching must be one of ['classic', 'none', 'transposed'], got {scheme!r}")
+    eye = np.eye(3)[None]
+    half = 0.5 * dt * m
+    rhs = alpha.T + np.einsum("nij,nj->ni", half, alpha.T)
+    return np.ascontiguousarray(np.linalg.solve(eye - half, rhs[..., None])[..., 0].T)
+
+
 def relax_to_vorticity(alpha: np.ndarray, grad: np.ndarray, factor: float) -> np.ndarray:
     """Pedrizzetti relaxation: turn each strength towards the local smoothed vorticity.
 

@@ -27,7 +27,7 @@ from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.lattice import build_local_lattice
 from ..kernels.linalg import lu_factor, lu_solve
-from ..kernels.particles import particles_on_points, relax_to_vorticity, stretching_rate
+from ..kernels.particles import particles_on_points, relax_to_vorticity, stretch_step
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
 from ..wake.rings import convert_row, grid_segments, ring_corners
 from .settings import SolverSettings
@@ -560,7 +560,7 @@ class Simulation:
         if npart:
             self.p_pos = np.ascontiguousarray(self.p_pos + self.dt * vp)
             if grad is not None and s.stretching != "none":
-                self.p_alpha = np.ascontiguousarray(self.p_alpha + self.dt * stretching_rate(grad, self.p_alpha, s.stretching))
+                self.p_alpha = stretch_step(self.p_alpha, grad, self.dt, s.stretching)
             if grad is not None and s.relaxation > 0.0:
                 self.p_alpha = np.ascontiguousarray(relax_to_vorticity(self.p_alpha, grad, s.relaxation))
             if not (np.all(np.isfinite(self.p_pos)) and np.all(np.isfinite(self.p_alpha))):

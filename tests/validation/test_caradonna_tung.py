@@ -4,6 +4,10 @@ Measured: C_T = 0.00459 at 8 deg collective, 1250 rpm (validation.md). Run with
 `pytest -m slow tests/validation`.
 """
 
+import json
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -15,10 +19,19 @@ pytestmark = pytest.mark.slow
 MEASURED_CT_8DEG = 0.00459
 
 
+def _keep(result, name):
+    """With ROTOR_GYM_RESULTS_DIR set, keep the run's JSON there."""
+    out = os.environ.get("ROTOR_GYM_RESULTS_DIR")
+    if out:
+        Path(out).mkdir(parents=True, exist_ok=True)
+        (Path(out) / f"{name}.json").write_text(json.dumps(result.to_dict()))
+
+
 @pytest.fixture(scope="module")
 def hover8():
-    sim = Simulation(get_rotor("caradonna-tung"), 8.0)
-    return sim.run(10.0)
+    result = Simulation(get_rotor("caradonna-tung"), 8.0).run(10.0)
+    _keep(result, "caradonna_tung_8deg")
+    return result
 
 
 def test_thrust_at_8_deg_within_10_percent_of_measurement(hover8):
@@ -50,6 +63,7 @@ def test_tip_vortex_contracts_to_between_0_8_and_0_9(hover8):
 @pytest.mark.parametrize("collective", [5.0, 12.0])
 def test_other_collectives_run_and_order(collective, hover8):
     res = Simulation(get_rotor("caradonna-tung"), collective).run(10.0)
+    _keep(res, f"caradonna_tung_{collective:g}deg")
     assert res.FM < 1.0
     assert (res.CT < hover8.CT) if collective < 8 else (res.CT > hover8.CT)
 

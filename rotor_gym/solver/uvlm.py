@@ -530,8 +530,7 @@ class Simulation:
                 grad = np.zeros((9, npart))
                 particles_on_points(self.p_pos, s2, self.p_pos, self._source_alpha(), s2, self.ground, True, up, grad)
                 vp += up
-                import os
-                if s.stretching != "none" and not os.environ.get("NOFIL"):
+                if s.stretching != "none":
                     # filaments enter the stretching as one particle per segment
                     x1, x2, g = segs
                     keep = g != 0.0

@@ -17,3 +17,5 @@ __all__ = [
     "SolverDivergenceError",
     "__version__",
 ]
+
+from . import envs  # noqa: E402  (registers RotorGroundEffect-v0)

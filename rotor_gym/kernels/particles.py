@@ -85,8 +85,7 @@ def _sum_on_point(px, py, pz, ts2, sx, sy, sz, ax, ay, az, ss2, with_grad):
     return ux, uy, uz, g00, g01, g02, g10, g11, g12, g20, g21, g22
 
 
-@njit(cache=True, parallel=True, fastmath=True)
-def particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out):
+def _particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out):
     """Add the particles' velocity (3, M) and, if with_grad, gradient (9, M) at the targets.
 
     tsig2: (M,) target core squared for particle targets, or -1 for plain points.
@@ -135,6 +134,22 @@ def particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_o
             g_out[6, i] += INV_FOUR_PI * g20
             g_out[7, i] += INV_FOUR_PI * g21
             g_out[8, i] += INV_FOUR_PI * g22
+
+
+SERIAL_WORK = 50_000
+_particles_par = njit(cache=True, parallel=True, fastmath=True)(_particles_on_points)
+_particles_ser = njit(cache=True, fastmath=True)(_particles_on_points)
+
+
+def particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out):
+    """Add the particles' velocity (3, M) and, if with_grad, gradient (9, M) at the targets.
+
+    Runs in parallel over targets, or serially when the work is too small to pay for
+    starting the threads. tsig2: (M,) target core squared for particle targets, or -1.
+    """
+    work = tpos.shape[1] * spos.shape[1] * (2 if ground else 1)
+    fn = _particles_ser if work < SERIAL_WORK else _particles_par
+    fn(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out)
 
 
 @njit(cache=True, parallel=True, fastmath=True)

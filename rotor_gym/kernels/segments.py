@@ -80,8 +80,7 @@ def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc, core, n_vat):
     return f * cx, f * cy, f * cz
 
 
-@njit(cache=True, parallel=True, fastmath=True)
-def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):
+def _segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):
     """Add to out (M, 3) the velocity of S segments (x1, x2: (S, 3), gamma, rc: (S,)).
 
     target_core2 (M,), optional: a target of finite size (a vortex particle) sees each
@@ -117,8 +116,7 @@ def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, tar
         out[i, 2] += uz
 
 
-@njit(cache=True, parallel=True, fastmath=True)
-def ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
+def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
     """A[i, k] = normal velocity at points[i] of ring k of unit circulation (and its image).
 
     rings: (K, 4, 3) corner nodes in circulation order.
@@ -150,6 +148,29 @@ def ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
                     uz -= dw
             a[i, k] = ux * nx + uy * ny + uz * nz
     return a
+
+
+# Each kernel is compiled twice: parallel over targets, and serial for small problems,
+# where starting the worker threads costs more than the arithmetic.
+SERIAL_WORK = 50_000
+_segments_par = njit(cache=True, parallel=True, fastmath=True)(_segments_on_points)
+_segments_ser = njit(cache=True, fastmath=True)(_segments_on_points)
+_rings_par = njit(cache=True, parallel=True, fastmath=True)(_ring_normal_influence)
+_rings_ser = njit(cache=True, fastmath=True)(_ring_normal_influence)
+
+
+def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):
+    """Add to out (M, 3) the velocity of S segments; see _segments_on_points."""
+    work = targets.shape[0] * x1.shape[0] * (2 if ground else 1)
+    fn = _segments_ser if work < SERIAL_WORK else _segments_par
+    fn(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2)
+
+
+def ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
+    """A[i, k] = normal velocity at points[i] of ring k of unit circulation (and its image)."""
+    work = points.shape[0] * rings.shape[0] * 4 * (2 if ground else 1)
+    fn = _rings_ser if work < SERIAL_WORK else _rings_par
+    return fn(points, normals, rings, rc, core, n_vat, ground)
 
 
 def core_code(name: str) -> int:

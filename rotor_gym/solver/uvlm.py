@@ -382,12 +382,31 @@ class Simulation:
         col = geo["collocation"].reshape(-1, 3)
         nrm = geo["normals"].reshape(-1, 3)
 
-        # --- 2. solve
-        u_wake = np.zeros_like(col)
+        # Everything but the bound rings is known before the solve, and the particles do not
+        # move until the convection: their and the wake filaments' velocity at every target
+        # (collocation points, bound-segment midpoints, wake nodes, particles) comes from one
+        # kernel call each; the bound rings' follows the solve.
         wake_segs = self._wake_segments(te)
-        self._segment_velocity(col, wake_segs, u_wake)
-        self._particle_velocity(col, u_wake)
-        rel = u_wake + self.freestream - self._blade_velocity(col)
+        x1b, x2b, _ = self._bound_segments(geo, np.zeros_like(self.gamma))
+        mid = 0.5 * (x1b + x2b)
+        nodes = np.concatenate([te.reshape(-1, 3), self.wake_nodes.reshape(-1, 3)])
+        parts = [col, mid, nodes]
+        with_particles = s.free_wake and self.n_particles > 0
+        if with_particles:
+            parts.append(self.p_pos.T)
+        targets = np.ascontiguousarray(np.concatenate(parts))
+        n_col, n_mid, n_nodes = col.shape[0], mid.shape[0], nodes.shape[0]
+        n_plain = n_col + n_mid + n_nodes
+        # particles see the filaments through half their core squared (the mixing rule)
+        tcore2 = np.zeros(targets.shape[0])
+        if with_particles:
+            tcore2[n_plain:] = 0.5 * self.p_sigma**2
+        u = np.zeros_like(targets)
+        self._segment_velocity(targets, wake_segs, u, tcore2)
+        self._particle_velocity(targets[:n_plain], u[:n_plain])
+
+        # --- 2. solve
+        rel = u[:n_col] + self.freestream - self._blade_velocity(col)
         rhs = -np.einsum("ij,ij->i", rel, nrm)
         lu, piv = self._influence(geo)
         gamma = lu_solve(lu, piv, np.ascontiguousarray(rhs)).reshape(self.nb, self.nc, self.ns)
@@ -395,15 +414,18 @@ class Simulation:
             raise SolverDivergenceError(n, "bound circulation is not finite")
         self.gamma_prev = self.gamma if n > 0 else np.zeros_like(gamma)
         self.gamma = gamma
+        bound = self._bound_segments(geo, self.gamma)
+        self._segment_velocity(targets[n_col:], bound, u[n_col:], tcore2[n_col:])
 
         # --- 3. loads
-        loads = self._loads(geo, wake_segs)
+        loads = self._loads(geo, bound, u[n_col:n_col + n_mid])
 
         # --- 4. convection and stretching
-        self._convect(geo, te)
+        segs = bound if wake_segs is None else tuple(np.concatenate([a, b]) for a, b in zip(wake_segs, bound))
+        self._convect(nodes, u[n_col + n_mid:n_plain], u[n_plain:], segs)
 
         # --- 5. shed, convert, prune, advance
-        self._shed_and_convert(te, n)
+        self._shed_and_convert(n)
         self._prune()
         self.step_index += 1
         self.time_s += self.dt
@@ -412,14 +434,11 @@ class Simulation:
         self.prev_collective_deg = self.collective_deg
         return loads
 
-    def _loads(self, geo, wake_segs) -> Loads:
+    def _loads(self, geo, bound, u_mid) -> Loads:
+        """Loads from the induced velocity u_mid at the bound-segment midpoints."""
         lat = geo["lattice"]
         nb, nc, ns, nsw, nh = self.nb, self.nc, self.ns, self.nsw, self.n_hub
-        thrust = 0.0
-        torque = 0.0
-        strip_force = np.zeros((ns, 3))  # blade 0
         hub = self.hub
-        bound = self._bound_segments(geo, self.gamma)
         x1b, x2b, gb = bound
         per_blade = x1b.shape[0] // nb
         n_span_seg = (nc + 1) * nsw
@@ -430,10 +449,7 @@ class Simulation:
                 lo = b * per_blade + nc * nsw
                 gb[lo:lo + nsw] += self.wake_gamma[b, 0]
         mid = 0.5 * (x1b + x2b)
-        u = np.zeros_like(mid)
-        self._segment_velocity(mid, wake_segs, u)
-        self._segment_velocity(mid, bound, u)
-        self._particle_velocity(mid, u)
+        u = u_mid
         urel = u + self.freestream - self._blade_velocity(mid)
         force = self.rho * gb[:, None] * np.cross(urel, x2b - x1b)
         if nh:
@@ -497,39 +513,29 @@ class Simulation:
             raise SolverDivergenceError(self.step_index, "loads are not finite")
         return Loads(thrust, torque, power, ct, cq, cq, r_strip.copy(), lift, cl, gamma_strip)
 
-    def _convect(self, geo, te):
+    def _convect(self, nodes, u_nodes, u_particles, segs):
+        """Move wake nodes and particles, stretch the particles.
+
+        u_nodes, u_particles: velocity induced by every filament (and by the particles at
+        the nodes); the particles' own mutual velocity and gradient are added here.
+        """
         s = self.settings
         nb, ns = self.nb, self.nsw
         nrows = self.wake_nodes.shape[1]
-        nodes = np.concatenate([te.reshape(-1, 3), self.wake_nodes.reshape(-1, 3)])
         npart = self.n_particles
+        grad = None
         if not s.free_wake:
             vn = np.broadcast_to(self.freestream, nodes.shape)
             vp = np.broadcast_to(self.freestream[:, None], (3, npart))
-            grad = None
         else:
-            wake_segs = self._wake_segments(te)
-            bound = self._bound_segments(geo, self.gamma)
-            segs = None
-            if wake_segs is not None:
-                segs = tuple(np.concatenate([a, b]) for a, b in zip(wake_segs, bound))
-            else:
-                segs = bound
-            pts = np.concatenate([nodes, self.p_pos.T])
-            u = np.zeros_like(pts)
-            # particles see the filaments through half their core squared (the mixing rule)
-            tcore2 = np.concatenate([np.zeros(nodes.shape[0]), 0.5 * self.p_sigma**2])
-            self._segment_velocity(pts, segs, u, tcore2)
-            # nodes from particles
-            self._particle_velocity(nodes, u[: nodes.shape[0]])
-            vp = u[nodes.shape[0]:].T.copy()
-            grad = None
+            vn = u_nodes + self.freestream
+            vp = u_particles.T + self.freestream[:, None]
             if npart:
                 s2 = self.p_sigma**2
                 up = np.zeros((3, npart))
                 grad = np.zeros((9, npart))
                 particles_on_points(self.p_pos, s2, self.p_pos, self._source_alpha(), s2, self.ground, True, up, grad)
-                vp += up
+                vp = vp + up
                 if s.stretching != "none":
                     # filaments enter the stretching as one particle per segment
                     x1, x2, g = segs
@@ -540,9 +546,6 @@ class Simulation:
                     fs2 = (s.particle_overlap * np.maximum(np.linalg.norm(l, axis=1), self.ring_core_m)) ** 2
                     scratch = np.zeros((3, npart))
                     particles_on_points(self.p_pos, s2, fpos, falpha, fs2, self.ground, True, scratch, grad)
-            vn = u[: nodes.shape[0]]
-            vn = vn + self.freestream
-            vp = vp + self.freestream[:, None]
         vmax = 0.0
         if nodes.shape[0]:
             vmax = float(np.max(np.linalg.norm(vn, axis=1)))
@@ -565,7 +568,7 @@ class Simulation:
             if not (np.all(np.isfinite(self.p_pos)) and np.all(np.isfinite(self.p_alpha))):
                 raise SolverDivergenceError(self.step_index, "particle state is not finite")
 
-    def _shed_and_convert(self, te, n):
+    def _shed_and_convert(self, n):
         s = self.settings
         self.wake_nodes = np.concatenate([self._te_convected[:, None], self.wake_nodes], axis=1)
         self.wake_gamma = np.concatenate([self._gamma_ext(self.gamma)[:, -1][:, None], self.wake_gamma], axis=1)

@@ -1,0 +1,356 @@
+"""RotorGroundEffect-v0: land a rotorcraft in ground effect by setting the collective.
+
+The environment owns no aerodynamics: every step hands the collective and the vertical
+speed to the free-wake solver (rotor_gym.solver), advances it one time step, and
+integrates the vertical motion m h'' = T - m g with the thrust it returns.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import EzPickle
+
+from .. import _checks
+from ..errors import SolverDivergenceError
+from ..geometry.presets import get_rotor
+from ..solver.settings import SolverSettings
+from ..solver.uvlm import Simulation
+
+G = 9.80665
+
+# Fidelity presets: the solver's settings for each. Costs and thrust errors against
+# "fine" are measured by `rotor-gym bench` and recorded in the README.
+FIDELITIES = {
+    "fast": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
+                           max_wake_age_revs=2.0, wake_fade_revs=0.5),
+    "default": SolverSettings(n_chordwise=1, n_spanwise=6, dpsi_deg=30.0, max_particles_per_ring=2,
+                              max_wake_age_revs=3.0, wake_fade_revs=0.5),
+    "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=4.0),
+}
+
+
+@dataclass(frozen=True)
+class LandingConfig:
+    """Vehicle, task and reward parameters (all validated)."""
+
+    rotor: str = "caradonna-tung"
+    hover_collective_deg: float = 8.0  # out-of-ground-effect hover collective: sets the mass
+    collective_range_deg: tuple = (2.0, 14.0)  # action -1 .. +1
+    collective_rate_deg_s: float = 60.0  # actuator rate limit
+    touchdown_height_over_R: float = 0.6  # hub height when the gear touches the ground
+    start_height_over_R: tuple = (1.8, 2.6)
+    start_sink_rate_m_s: tuple = (0.0, 0.6)
+    mass_variation: float = 0.03  # +- fraction, drawn at reset
+    safe_touchdown_m_s: float = 0.5
+    ceiling_over_R: float = 4.0
+    max_climb_m_s: float = 4.0
+    max_sink_m_s: float = 6.0
+    sparse_reward: bool = False
+    shaping_height: float = 1.0
+    shaping_speed: float = 1.0
+    effort_weight: float = 0.002
+    smoothness_weight: float = 0.05
+    step_cost: float = 0.002
+    touchdown_bonus: float = 100.0
+    crash_penalty: float = 100.0
+
+    def __post_init__(self):
+        get_rotor(self.rotor)
+        _checks.in_range("hover_collective_deg", self.hover_collective_deg, 0.5, 20.0)
+        lo, hi = self.collective_range_deg
+        _checks.in_range("collective_range_deg[0]", lo, -30.0, 30.0)
+        _checks.in_range("collective_range_deg[1]", hi, lo, 30.0, lo_open=True)
+        if not lo < self.hover_collective_deg < hi:
+            raise ValueError(f"hover_collective_deg={self.hover_collective_deg} must lie inside collective_range_deg={self.collective_range_deg}")
+        _checks.positive("collective_rate_deg_s", self.collective_rate_deg_s)
+        _checks.in_range("touchdown_height_over_R", self.touchdown_height_over_R, 0.1, 2.0)
+        a, b = self.start_height_over_R
+        _checks.in_range("start_height_over_R[0]", a, self.touchdown_height_over_R, self.ceiling_over_R, lo_open=True)
+        _checks.in_range("start_height_over_R[1]", b, a, self.ceiling_over_R)
+        _checks.in_range("mass_variation", self.mass_variation, 0.0, 0.5)
+        _checks.positive("safe_touchdown_m_s", self.safe_touchdown_m_s)
+
+
+_HOVER_CACHE: dict = {}
+
+
+def hover_wake(fidelity: str, config: LandingConfig):
+    """A developed hover wake at the top of the start band, computed once per process.
+
+    Returns (snapshot, weight_n, hover_torque_nm, hover_power_w, reference_height_over_R).
+    The hover thrust at the configured collective sets the vehicle's weight, so the
+    out-of-ground-effect hover collective is `hover_collective_deg` by construction.
+    """
+    key = (fidelity, config.rotor, config.hover_collective_deg, config.start_height_over_R[1])
+    if key not in _HOVER_CACHE:
+        rotor = get_rotor(config.rotor)
+        h_ref = config.start_height_over_R[1]
+        sim = Simulation(rotor, config.hover_collective_deg, FIDELITIES[fidelity], height_over_R=h_ref)
+        result = sim.run(4.0)
+        _HOVER_CACHE[key] = (sim.snapshot(), result.thrust_n, result.torque_nm, result.power_w, h_ref)
+    return _HOVER_CACHE[key]
+
+
+class RotorGroundEffectEnv(gym.Env, EzPickle):
+    """
+    ## Description
+
+    A rotorcraft with one rotor (the Caradonna-Tung rotor by default) descends vertically
+    towards the ground and must touch down slowly and stay steady, using the collective
+    alone. Every step advances a free-wake vortex-lattice solver with a vortex-particle
+    wake and ground images by one time step (30 deg of rotor azimuth at the default
+    fidelity), so the thrust carries the ground effect, the wake's lag and its unsteadiness.
+
+    ## Action Space
+
+    `Box(-1, 1, (1,), float32)`: the commanded collective, mapped linearly onto
+    `collective_range_deg` (2 to 14 deg by default) and followed by an actuator limited to
+    `collective_rate_deg_s` (60 deg/s). Out-of-range actions are clipped.
+
+    ## Observation Space
+
+    `Box(low, high, (5,), float32)`:
+
+    | index | observation | unit | low | high |
+    |---|---|---|---|---|
+    | 0 | hub height over rotor radius, h/R | - | 0 | 10 |
+    | 1 | vertical speed (up positive) | m/s | -20 | 20 |
+    | 2 | thrust over weight, T/W | - | -5 | 10 |
+    | 3 | torque over hover torque, Q/Q_hover | - | -5 | 10 |
+    | 4 | current collective, mapped to -1..1 | - | -1.5 | 1.5 |
+
+    ## Rewards
+
+    Per step: potential-based shaping Phi(s') - Phi(s), Phi = -(shaping_height (h - h_td)/R
+    + shaping_speed |h'|/v_safe); an effort term -effort_weight P/P_hover; a smoothness term
+    -smoothness_weight (d collective / max step)^2; a cost -step_cost. On touchdown:
+    +touchdown_bonus when |h'| <= v_safe (0.5 m/s), else a penalty growing with the impact
+    speed, -touchdown_bonus/2 (1 + (|h'| - v_safe)/v_safe) capped at -crash_penalty. Leaving
+    the envelope or a solver failure: -crash_penalty. `sparse_reward=True` keeps only the
+    terminal terms. Every term is in `info`.
+
+    ## Starting State
+
+    A developed hover wake (computed once per process at the top of the start band) is
+    placed at a height drawn from `start_height_over_R`, with a sink rate drawn from
+    `start_sink_rate_m_s`, a mass within +-`mass_variation` of the hover mass and the
+    collective at the hover value.
+
+    ## Episode End
+
+    terminated: touchdown (h <= touchdown_height_over_R), leaving the envelope (h above
+    `ceiling_over_R`, climbing faster than `max_climb_m_s`, sinking faster than
+    `max_sink_m_s`) or a solver failure (`info["failure"]`). truncated: only the time limit
+    of the registered spec (2000 steps). `info["is_success"]` on the terminal step.
+
+    ## Arguments
+
+    `gym.make("RotorGroundEffect-v0", fidelity="default", render_mode=None, **LandingConfig fields)`;
+    fidelity is "fast", "default" or "fine".
+
+    ## Examples
+
+    >>> import gymnasium as gym, rotor_gym
+    >>> env = gym.make("RotorGroundEffect-v0", fidelity="fast")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+
+    OBS_LOW = np.array([0.0, -20.0, -5.0, -5.0, -1.5], dtype=np.float32)
+    OBS_HIGH = np.array([10.0, 20.0, 10.0, 10.0, 1.5], dtype=np.float32)
+
+    def __init__(self, fidelity: str = "default", render_mode: str | None = None, **config):
+        EzPickle.__init__(self, fidelity=fidelity, render_mode=render_mode, **config)
+        _checks.choice("fidelity", fidelity, FIDELITIES)
+        if render_mode is not None:
+            _checks.choice("render_mode", render_mode, self.metadata["render_modes"])
+        self.fidelity = fidelity
+        self.render_mode = render_mode
+        self.config = replace(LandingConfig(), **config)
+        self.rotor = get_rotor(self.config.rotor)
+        self.R = self.rotor.radius_m
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self.observation_space = spaces.Box(self.OBS_LOW, self.OBS_HIGH, dtype=np.float32)
+        self.sim: Simulation | None = None
+        self._fig = None
+        self._trace = []
+
+    # -------------------------------------------------------------- helpers
+    def _collective_from_action(self, a: float) -> float:
+        lo, hi = self.config.collective_range_deg
+        return lo + 0.5 * (float(np.clip(a, -1.0, 1.0)) + 1.0) * (hi - lo)
+
+    def _collective_to_unit(self, c: float) -> float:
+        lo, hi = self.config.collective_range_deg
+        return 2.0 * (c - lo) / (hi - lo) - 1.0
+
+    def _potential(self, h_over_R: float, vz: float) -> float:
+        c = self.config
+        return -(c.shaping_height * (h_over_R - c.touchdown_height_over_R) + c.shaping_speed * abs(vz) / c.safe_touchdown_m_s)
+
+    def _observation(self) -> np.ndarray:
+        obs = np.array([self.h_over_R, self.vz, self.thrust / self.weight, self.torque / self.hover_torque,
+                        self._collective_to_unit(self.collective)], dtype=np.float64)
+        if not np.all(np.isfinite(obs)):
+            obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
+        return np.clip(obs, self.OBS_LOW, self.OBS_HIGH).astype(np.float32)
+
+    # -------------------------------------------------------------- API
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        c = self.config
+        snap, weight, q_hover, p_hover, h_ref = hover_wake(self.fidelity, c)
+        rng = self.np_random
+        h0 = float(rng.uniform(*c.start_height_over_R))
+        self.vz = -float(rng.uniform(*c.start_sink_rate_m_s))
+        self.mass = weight / G * (1.0 + float(rng.uniform(-c.mass_variation, c.mass_variation)))
+        self.weight = self.mass * G
+        self.hover_torque = q_hover
+        self.hover_power = p_hover
+        if self.sim is None:
+            self.sim = Simulation(self.rotor, c.hover_collective_deg, FIDELITIES[self.fidelity], height_over_R=h_ref)
+        self.sim.restore(snap)
+        # move the developed wake with the rotor to the drawn height
+        dz = (h0 - h_ref) * self.R
+        self.sim.hub_z += dz
+        self.sim.p_pos = np.ascontiguousarray(self.sim.p_pos + np.array([[0.0], [0.0], [dz]]))
+        self.sim.wake_nodes = self.sim.wake_nodes + np.array([0.0, 0.0, dz])
+        self.sim._influence_key = None
+        self.collective = c.hover_collective_deg
+        self.h_over_R = h0
+        self.thrust = weight
+        self.torque = q_hover
+        self.steps = 0
+        self._trace = [(0.0, h0, 1.0)]
+        obs = self._observation()
+        return obs, {"h_over_R": h0, "mass_kg": self.mass, "n_particles": self.sim.n_particles}
+
+    def step(self, action):
+        c = self.config
+        sim = self.sim
+        if sim is None:
+            raise RuntimeError("call reset() before step()")
+        a = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+        if not math.isfinite(a):
+            a = 0.0
+        dt = sim.dt
+        command = self._collective_from_action(a)
+        max_step = c.collective_rate_deg_s * dt
+        new_collective = self.collective + float(np.clip(command - self.collective, -max_step, max_step))
+        d_coll = new_collective - self.collective
+        self.collective = new_collective
+        h_before, vz_before = self.h_over_R, self.vz
+
+        failure = None
+        try:
+            sim.set_controls(collective_deg=self.collective, climb_velocity_m_s=self.vz)
+            loads = sim.step()
+            thrust, torque, power = loads.thrust_n, loads.torque_nm, loads.power_w
+            if not all(math.isfinite(v) for v in (thrust, torque, power)):
+                raise SolverDivergenceError(sim.step_index, "loads are not finite")
+        except SolverDivergenceError:
+            failure = "solver_diverged"
+            thrust, torque, power = self.thrust, self.torque, self.torque * sim.omega
+        # semi-implicit Euler on m h'' = T - m g; the solver moved the hub with the old speed
+        if failure is None:
+            self.vz += (thrust / self.mass - G) * dt
+            sim.hub_z += (self.vz - vz_before) * dt  # the hub moves with the updated speed
+            self.h_over_R = sim.hub_z / self.R
+        self.thrust, self.torque = thrust, torque
+        self.steps += 1
+
+        touchdown = failure is None and self.h_over_R <= c.touchdown_height_over_R
+        out = failure is None and not touchdown and (
+            self.h_over_R > c.ceiling_over_R or self.vz > c.max_climb_m_s or self.vz < -c.max_sink_m_s)
+        terminated = bool(failure is not None or touchdown or out)
+
+        terms = {"shaping": 0.0, "effort": 0.0, "smoothness": 0.0, "step_cost": 0.0, "terminal": 0.0}
+        if not c.sparse_reward:
+            terms["shaping"] = self._potential(self.h_over_R, self.vz) - self._potential(h_before, vz_before)
+            terms["effort"] = -c.effort_weight * max(power, 0.0) / self.hover_power
+            terms["smoothness"] = -c.smoothness_weight * (d_coll / max_step) ** 2
+            terms["step_cost"] = -c.step_cost
+        speed = abs(self.vz)
+        success = bool(touchdown and speed <= c.safe_touchdown_m_s)
+        if touchdown:
+            if success:
+                terms["terminal"] = c.touchdown_bonus
+            else:
+                terms["terminal"] = -min(c.crash_penalty, 0.5 * c.touchdown_bonus * (1.0 + (speed - c.safe_touchdown_m_s) / c.safe_touchdown_m_s))
+        elif out or failure is not None:
+            terms["terminal"] = -c.crash_penalty
+        reward = float(sum(terms.values()))
+        if not math.isfinite(reward):
+            reward, failure, terminated = -c.crash_penalty, failure or "non_finite_reward", True
+
+        obs = self._observation()
+        info = {f"reward_{k}": float(v) for k, v in terms.items()}
+        info.update(h_over_R=float(self.h_over_R), vertical_speed_m_s=float(self.vz), thrust_n=float(thrust),
+                    torque_nm=float(torque), collective_deg=float(self.collective), n_particles=int(sim.n_particles))
+        if terminated:
+            info["is_success"] = success
+            info["touchdown_speed_m_s"] = float(speed) if touchdown else float("nan")
+            if failure is not None:
+                info["failure"] = failure
+            elif out:
+                info["failure"] = "left_envelope"
+        self._trace.append((sim.time_s, float(self.h_over_R), float(thrust / self.weight)))
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, False, info
+
+    # -------------------------------------------------------------- rendering
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        import matplotlib
+
+        if self.render_mode == "rgb_array":
+            matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        if self._fig is None:
+            self._fig, self._axes = plt.subplots(1, 2, figsize=(8, 4), gridspec_kw={"width_ratios": [3, 2]})
+        ax, tr = self._axes
+        ax.clear()
+        tr.clear()
+        R = self.R
+        sim = self.sim
+        if sim is not None:
+            p = sim.p_pos / R
+            mag = np.linalg.norm(sim.p_alpha, axis=0)
+            ax.scatter(p[0], p[2], c=mag, s=2, cmap="viridis")
+            h = sim.hub_z / R
+            ax.plot([-1, 1], [h, h], "k-", lw=3)
+        ax.axhspan(-0.3, 0.0, color="0.6")
+        ax.set_xlim(-3, 3)
+        ax.set_ylim(-0.3, self.config.ceiling_over_R)
+        ax.set_xlabel("x/R")
+        ax.set_ylabel("z/R")
+        t = np.array([v[0] for v in self._trace])
+        tr.plot(t, [v[1] for v in self._trace], label="h/R")
+        tr.plot(t, [v[2] for v in self._trace], label="T/W")
+        tr.set_xlabel("t (s)")
+        tr.legend(loc="upper right")
+        self._fig.tight_layout()
+        if self.render_mode == "human":
+            plt.pause(0.001)
+            return None
+        self._fig.canvas.draw()
+        img = np.asarray(self._fig.canvas.buffer_rgba())[..., :3]
+        return np.ascontiguousarray(img, dtype=np.uint8)
+
+    def close(self):
+        if self._fig is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._fig)
+            self._fig = None

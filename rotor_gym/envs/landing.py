@@ -13,7 +13,6 @@ from dataclasses import dataclass, replace
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
-from gymnasium.utils import EzPickle
 
 from .. import _checks
 from ..errors import SolverDivergenceError
@@ -96,7 +95,7 @@ def hover_wake(fidelity: str, config: LandingConfig):
     return _HOVER_CACHE[key]
 
 
-class RotorGroundEffectEnv(gym.Env, EzPickle):
+class RotorGroundEffectEnv(gym.Env):
     """
     ## Description
 
@@ -167,7 +166,6 @@ class RotorGroundEffectEnv(gym.Env, EzPickle):
     OBS_HIGH = np.array([10.0, 20.0, 10.0, 10.0, 1.5], dtype=np.float32)
 
     def __init__(self, fidelity: str = "default", render_mode: str | None = None, **config):
-        EzPickle.__init__(self, fidelity=fidelity, render_mode=render_mode, **config)
         _checks.choice("fidelity", fidelity, FIDELITIES)
         if render_mode is not None:
             _checks.choice("render_mode", render_mode, self.metadata["render_modes"])
@@ -179,6 +177,7 @@ class RotorGroundEffectEnv(gym.Env, EzPickle):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = spaces.Box(self.OBS_LOW, self.OBS_HIGH, dtype=np.float32)
         self.sim: Simulation | None = None
+        self.sim_dt = math.radians(FIDELITIES[fidelity].dpsi_deg) / self.rotor.omega_rad_s
         self._fig = None
         self._trace = []
 
@@ -305,6 +304,13 @@ class RotorGroundEffectEnv(gym.Env, EzPickle):
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
+
+    def __getstate__(self):
+        # the whole episode state pickles (solver arrays, generator); a figure does not
+        d = self.__dict__.copy()
+        d["_fig"] = None
+        d.pop("_axes", None)
+        return d
 
     # -------------------------------------------------------------- rendering
     def render(self):

@@ -1,0 +1,194 @@
+"""RotorGroundEffect-v0 against the Gymnasium and SB3 conventions (rl-conventions.md),
+on the cheap "fast" fidelity."""
+
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rotor_gym  # noqa: F401  (registers the environment)
+from rotor_gym.envs import ENV_ID, RotorGroundEffectEnv
+from rotor_gym.envs.controllers import SinkRatePD, run_episode
+
+FAST = {"fidelity": "fast"}
+
+
+def make(**kw):
+    return gym.make(ENV_ID, **{**FAST, **kw})
+
+
+def rollout(env, seed, actions):
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    for a in actions:
+        obs, r, term, trunc, info = env.step(a)
+        out.append((obs, r, term, trunc))
+        if term or trunc:
+            break
+    return out
+
+
+def test_gymnasium_env_checker_passes_without_warnings():
+    from gymnasium.utils.env_checker import check_env
+
+    env = RotorGroundEffectEnv(**FAST)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+
+
+def test_sb3_env_checker_passes():
+    sb3 = pytest.importorskip("stable_baselines3", reason="SB3 is in the 'train' extra")
+    from stable_baselines3.common.env_checker import check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(RotorGroundEffectEnv(**FAST), warn=True)
+
+
+def test_passive_checker_through_make_and_plain_types():
+    env = make()
+    assert env.spec.max_episode_steps == 2000
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        obs, info = env.reset(seed=1)
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
+    assert obs.dtype == np.float32 and env.observation_space.contains(obs)
+    assert all(np.isscalar(v) for v in info.values())
+
+
+def test_seeded_rollouts_repeat_exactly_and_seeds_differ():
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, size=(50, 1)).astype(np.float32)
+    a = rollout(make(), 7, actions)
+    b = rollout(make(), 7, actions)
+    assert len(a) == len(b) == 51
+    assert np.array_equal(a[0], b[0])
+    for x, y in zip(a[1:], b[1:]):
+        assert np.array_equal(x[0], y[0]) and x[1:] == y[1:]
+    c = rollout(make(), 8, actions[:1])
+    assert not np.array_equal(a[0], c[0])
+
+
+def test_pickle_round_trip_gives_identical_steps():
+    env = RotorGroundEffectEnv(**FAST)
+    env.reset(seed=3)
+    for _ in range(5):
+        env.step(np.array([0.1], dtype=np.float32))
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(5):
+        x = env.step(np.array([-0.2], dtype=np.float32))
+        y = clone.step(np.array([-0.2], dtype=np.float32))
+        assert np.array_equal(x[0], y[0]) and x[1:4] == y[1:4]
+
+
+def test_solver_snapshot_restore_reproduces_a_trajectory():
+    env = RotorGroundEffectEnv(**FAST)
+    env.reset(seed=5)
+    state = (env.sim.snapshot(), env.vz, env.h_over_R, env.collective, env.thrust, env.torque)
+    first = [env.step(np.array([0.3], dtype=np.float32))[0] for _ in range(5)]
+    snap, env.vz, env.h_over_R, env.collective, env.thrust, env.torque = state
+    env.sim.restore(snap)
+    again = [env.step(np.array([0.3], dtype=np.float32))[0] for _ in range(5)]
+    assert all(np.array_equal(a, b) for a, b in zip(first, again))
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_vector_envs_agree_on_first_transitions(mode):
+    envs = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode=mode, **FAST)
+    obs, _ = envs.reset(seed=[11, 12])
+    nxt = envs.step(np.zeros((2, 1), dtype=np.float32))[0]
+    envs.close()
+    for i, seed in enumerate((11, 12)):
+        single = make()
+        o, _ = single.reset(seed=seed)
+        o2 = single.step(np.zeros(1, dtype=np.float32))[0]
+        assert np.array_equal(obs[i], o) and np.array_equal(nxt[i], o2)
+
+
+def test_sb3_subproc_vec_env_agrees():
+    pytest.importorskip("stable_baselines3", reason="SB3 is in the 'train' extra")
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    venv = make_vec_env(f"rotor_gym:{ENV_ID}", n_envs=2, seed=21, vec_env_cls=SubprocVecEnv, env_kwargs=FAST,
+                        vec_env_kwargs={"start_method": "forkserver"})
+    obs = venv.reset()
+    venv.close()
+    single = make()
+    o, _ = single.reset(seed=21)
+    assert np.array_equal(obs[0], o)
+
+
+@pytest.mark.parametrize("policy", ["random", "min", "max"])
+def test_observations_stay_in_bounds(policy):
+    env = make()
+    env.reset(seed=2)
+    rng = np.random.default_rng(1)
+    for _ in range(120):
+        a = {"random": rng.uniform(-1, 1, 1), "min": [-1.0], "max": [1.0]}[policy]
+        obs, reward, term, trunc, info = env.step(np.asarray(a, dtype=np.float32))
+        assert env.observation_space.contains(obs) and np.isfinite(reward)
+        if term or trunc:
+            assert "is_success" in info
+            break
+
+
+def test_render_rgb_array_shape_and_dtype():
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.zeros(1, dtype=np.float32))
+    img = env.render()
+    assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3 and img.shape[0] > 100
+    env.close()
+    env.close()  # idempotent
+
+
+def test_forced_divergence_ends_the_episode_with_a_finite_observation():
+    env = RotorGroundEffectEnv(**FAST)
+    env.reset(seed=0)
+    env.step(np.zeros(1, dtype=np.float32))
+    env.sim.p_alpha *= 1e7  # an absurd wake: the solver must refuse it
+    for _ in range(3):
+        obs, reward, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
+        if terminated:
+            break
+    assert terminated and info["failure"] == "solver_diverged" and info["is_success"] is False
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+
+
+def test_bad_arguments_are_refused():
+    with pytest.raises(ValueError, match="fidelity"):
+        RotorGroundEffectEnv(fidelity="ultra")
+    with pytest.raises(ValueError, match="touchdown_height_over_R"):
+        RotorGroundEffectEnv(touchdown_height_over_R=0.0, **FAST)
+
+
+def test_thrust_rises_descending_into_ground_effect_at_fixed_collective():
+    """A collective 0.6 deg below hover: the rotor sinks, and the ground lifts it."""
+    env = RotorGroundEffectEnv(start_height_over_R=(2.0, 2.0), start_sink_rate_m_s=(0.3, 0.3), **FAST)
+    obs, _ = env.reset(seed=0)
+    hold = np.array([-0.1], dtype=np.float32)
+    record = []
+    for _ in range(1500):
+        obs, r, term, trunc, info = env.step(hold)
+        record.append((obs[0], obs[2]))
+        if term:
+            break
+    h = np.array([x[0] for x in record])
+    tw = np.array([x[1] for x in record])
+    assert h.min() < 0.8
+    far = tw[(h > 1.5) & (h < 1.9)].mean()
+    near = tw[(h < 0.9)].mean()
+    assert near > far + 0.03
+
+
+def test_pd_baseline_lands_softly_on_five_seeds():
+    env = make()
+    pd = SinkRatePD(env)
+    for seed in range(5):
+        res = run_episode(env, pd, seed)
+        assert res["is_success"], res

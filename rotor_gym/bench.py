@@ -7,6 +7,7 @@
   the first-call time here (cache load), both apart from the step timings;
 - hover: steps per second and wall time of the Caradonna-Tung hover at the defaults;
 - ground_effect_cost: one step with ground images over one without, same state;
+- env: RotorGroundEffect-v0 steps/s per fidelity, reset time, 2 SubprocVecEnv workers;
 - memory: peak resident set size of this process.
 """
 
@@ -149,6 +150,59 @@ def ground_cost_ratio(quick: bool) -> dict:
             "step_s_without_ground": times[False], "ratio_with_over_without": times[True] / times[False]}
 
 
+def env_timing(quick: bool) -> dict:
+    """RotorGroundEffect-v0: steps/s per fidelity after the JIT warm-up (compile time is in
+    "compile"), reset time after the first reset, and steps/s with 2 SubprocVecEnv workers
+    (one numba thread each)."""
+    from .envs.landing import FIDELITIES, RotorGroundEffectEnv
+
+    n = 50 if quick else 400
+    out = {}
+    for fidelity in (("fast",) if quick else tuple(FIDELITIES)):
+        env = RotorGroundEffectEnv(fidelity=fidelity)
+        t0 = time.perf_counter()
+        env.reset(seed=0)
+        first_reset = time.perf_counter() - t0
+        action = np.zeros(1, dtype=np.float32)
+        for _ in range(10):
+            env.step(action)
+        t0 = time.perf_counter()
+        steps = 0
+        while steps < n:
+            _, _, terminated, truncated, _ = env.step(action)
+            steps += 1
+            if terminated or truncated:
+                env.reset(seed=steps)
+        rate = steps / (time.perf_counter() - t0)
+        resets = [_time(lambda: env.reset(seed=1), 1) for _ in range(5)]
+        out[fidelity] = {"steps_per_s": rate, "first_reset_s": first_reset, "reset_s": statistics.median(resets),
+                         "particles": int(env.sim.n_particles)}
+    if not quick:
+        out["subproc_2_workers_default"] = _subproc_rate(n)
+    return out
+
+
+def _subproc_rate(n: int) -> dict:
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    os.environ["NUMBA_NUM_THREADS"] = "1"  # read by the forkserver workers at import
+    venv = make_vec_env("rotor_gym:RotorGroundEffect-v0", n_envs=2, seed=0, vec_env_cls=SubprocVecEnv,
+                        vec_env_kwargs={"start_method": "forkserver"})
+    try:
+        venv.reset()
+        actions = np.zeros((2, 1), dtype=np.float32)
+        for _ in range(10):
+            venv.step(actions)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            venv.step(actions)
+        wall = time.perf_counter() - t0
+    finally:
+        venv.close()
+    return {"env_steps_per_s_total": 2 * n / wall, "numba_threads_per_worker": 1}
+
+
 def run_benchmarks(quick: bool = False, revolutions: float = 10.0) -> dict:
     report = {"machine": machine()}
     t_first = warm_up()
@@ -157,5 +211,6 @@ def run_benchmarks(quick: bool = False, revolutions: float = 10.0) -> dict:
     report["kernel"] = kernel_throughput(1000 if quick else 8000, repeats=3 if quick else 7)
     report["hover"] = hover_timing(1.0 if quick else revolutions, quick)
     report["ground_effect_cost"] = ground_cost_ratio(quick)
+    report["env"] = env_timing(quick)
     report["memory"] = {"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}
     return report

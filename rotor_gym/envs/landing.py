@@ -89,8 +89,11 @@ def hover_wake(fidelity: str, config: LandingConfig):
     if key not in _HOVER_CACHE:
         rotor = get_rotor(config.rotor)
         h_ref = config.start_height_over_R[1]
-        sim = Simulation(rotor, config.hover_collective_deg, FIDELITIES[fidelity], height_over_R=h_ref)
-        result = sim.run(4.0)
+        settings = FIDELITIES[fidelity]
+        sim = Simulation(rotor, config.hover_collective_deg, settings, height_over_R=h_ref)
+        # the start-up ramp, then the wake's whole age, then two revolutions of settling, so
+        # that the weight matches the thrust of the developed wake, not of its transient
+        result = sim.run(1.0 + settings.max_wake_age_revs + 2.0)
         _HOVER_CACHE[key] = (sim.snapshot(), result.thrust_n, result.torque_nm, result.power_w, h_ref)
     return _HOVER_CACHE[key]
 

@@ -1,6 +1,5 @@
 """The validation notebook runs top to bottom (on reduced settings)."""
 
-import os
 from pathlib import Path
 
 import pytest

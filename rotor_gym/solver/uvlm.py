@@ -369,7 +369,6 @@ class Simulation:
                 raise SolverDivergenceError(self.step_index, "influence matrix is singular")
             self._influence_key = key
             self._influence_lu = factors
-            assert a.shape == (nb * nc * ns, nb * nc * ns)
         return self._influence_lu
 
     def step(self) -> Loads:
@@ -377,7 +376,6 @@ class Simulation:
         s = self.settings
         n = self.step_index
         geo = self.blade_geometry()
-        lat = geo["lattice"]
         te = geo["ring_nodes"][:, -1]  # (nb, ns+1, 3)
         col = geo["collocation"].reshape(-1, 3)
         nrm = geo["normals"].reshape(-1, 3)
@@ -437,7 +435,7 @@ class Simulation:
     def _loads(self, geo, bound, u_mid) -> Loads:
         """Loads from the induced velocity u_mid at the bound-segment midpoints."""
         lat = geo["lattice"]
-        nb, nc, ns, nsw, nh = self.nb, self.nc, self.ns, self.nsw, self.n_hub
+        nb, nc, nsw, nh = self.nb, self.nc, self.nsw, self.n_hub
         hub = self.hub
         x1b, x2b, gb = bound
         per_blade = x1b.shape[0] // nb
@@ -481,7 +479,6 @@ class Simulation:
         chord = lat.strip_chord_m
         rot = _rotz(self.azimuth_rad)
         e_r = rot @ np.array([1.0, 0.0, 0.0])
-        e_psi = rot @ np.array([0.0, 1.0, 0.0])
         # section relative velocity at the bound segments of each strip (blade 0)
         ur = urel[:n_span_seg].reshape(nc + 1, nsw, 3)[:-1, nh:].mean(axis=0)
         ur = ur - np.outer(ur @ e_r, e_r)

@@ -40,7 +40,7 @@ def test_gymnasium_env_checker_passes_without_warnings():
 
 
 def test_sb3_env_checker_passes():
-    sb3 = pytest.importorskip("stable_baselines3", reason="SB3 is in the 'train' extra")
+    pytest.importorskip("stable_baselines3", reason="SB3 is in the test and train extras")
     from stable_baselines3.common.env_checker import check_env
 
     with warnings.catch_warnings():
@@ -110,7 +110,7 @@ def test_vector_envs_agree_on_first_transitions(mode):
 
 
 def test_sb3_subproc_vec_env_agrees():
-    pytest.importorskip("stable_baselines3", reason="SB3 is in the 'train' extra")
+    pytest.importorskip("stable_baselines3", reason="SB3 is in the test and train extras")
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
 

@@ -1,7 +1,6 @@
 """Hover and climb physics on a cheap discretisation (the defaults are checked in
 tests/validation, marked slow)."""
 
-import dataclasses
 
 import numpy as np
 import pytest

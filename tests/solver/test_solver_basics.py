@@ -1,6 +1,5 @@
 """Solver contracts: input validation, divergence detection, state round trips."""
 
-import math
 import pickle
 
 import numpy as np

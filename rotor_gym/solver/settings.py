@@ -43,8 +43,11 @@ class SolverSettings:
         Particles older than this are removed. In hover the far wake moves down about
         0.6 R per revolution, so 8 revolutions lie ~5 R below the disk, where a semi-infinite
         vortex cylinder's induced velocity at the disk is within 2 % of the infinite one.
-    prune_radius_over_R = 4, prune_distance_over_R = 12
-        Particles farther than this from the shaft, or from the rotor plane, are removed.
+    prune_radius_over_R = 3, prune_distance_over_R = 12
+        Particles farther than this from the shaft, or from the rotor plane, are removed. In
+        ground effect the wake turns into a wall jet; beyond 3 R its particles, each a dipole
+        with its image, induce a velocity at the rotor that falls as the inverse cube of the
+        distance, and at z/R = 0.5 they were where strengths blew up.
     max_speed_over_tip = 20
         A particle or wake node faster than this many tip speeds is taken as divergence.
     profile_drag_cd0 = 0
@@ -66,7 +69,7 @@ class SolverSettings:
     free_wake: bool = True
     max_wake_age_revs: float | None = 8.0
     wake_fade_revs: float = 1.0
-    prune_radius_over_R: float = 4.0
+    prune_radius_over_R: float = 3.0
     prune_distance_over_R: float = 12.0
     root_vortex: str = "hub"
     max_speed_over_tip: float = 20.0

@@ -616,8 +616,11 @@ class Simulation:
         keep &= np.abs(self.p_pos[2] - self.hub_z) <= s.prune_distance_over_R * self.R
         if self.ground:
             # Particles pushed through the ground by time-stepping error are removed: their
-            # images would otherwise sit above the plane with the opposite sign.
-            below = self.p_pos[2] <= 0.0
+            # images would otherwise sit above the plane with the opposite sign. So are those
+            # closer to the ground than half their core: with its image such a particle is a
+            # dipole of moment 2 z alpha that the overlapping cores cannot resolve, and its
+            # strength was seen to grow without bound there (10 revolutions at z/R = 0.5).
+            below = self.p_pos[2] <= 0.5 * self.p_sigma
             self.n_ground_removed += int(np.count_nonzero(below & keep))
             keep &= ~below
         dropped = int(np.count_nonzero(~keep))

@@ -611,9 +611,11 @@ class Simulation:
         if s.max_wake_age_revs is not None and self.omega > 0:
             max_steps = s.max_wake_age_revs * self.steps_per_revolution
             keep &= (self.step_index - self.p_birth) <= max_steps
-        rad = np.hypot(self.p_pos[0], self.p_pos[1])
-        keep &= rad <= s.prune_radius_over_R * self.R
-        keep &= np.abs(self.p_pos[2] - self.hub_z) <= s.prune_distance_over_R * self.R
+        if self.omega > 0:
+            # the bounding box is about the shaft; a fixed wing's wake leaves along the stream
+            rad = np.hypot(self.p_pos[0], self.p_pos[1])
+            keep &= rad <= s.prune_radius_over_R * self.R
+            keep &= np.abs(self.p_pos[2] - self.hub_z) <= s.prune_distance_over_R * self.R
         if self.ground:
             # Particles pushed through the ground by time-stepping error are removed: their
             # images would otherwise sit above the plane with the opposite sign. So are those

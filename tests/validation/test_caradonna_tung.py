@@ -69,7 +69,7 @@ def test_other_collectives_run_and_order(collective, hover8):
 
 
 def test_convergence_doubling_spanwise_rings_and_halving_the_step():
-    """About half an hour on two cores."""
+    """About 45 minutes alone on two cores (32 times the default run)."""
     base = Simulation(get_rotor("caradonna-tung"), 8.0).run(10.0)
     fine = Simulation(get_rotor("caradonna-tung"), 8.0, SolverSettings(n_spanwise=24, dpsi_deg=5.0)).run(10.0)
     assert abs(fine.CT / base.CT - 1.0) < 0.03

@@ -211,19 +211,14 @@ def stretch_step(alpha: np.ndarray, grad: np.ndarray, dt: float, scheme: str) ->
     in the tip and starting vortices. The Cayley map turns a rotation into an exact rotation
     (no growth) and a strain into its second-order Pade approximation of exp(M dt).
     """
+    rate = stretching_rate(grad, alpha, scheme)  # validates the scheme name too
     if scheme == "none":
         return alpha
     g = grad.reshape(3, 3, -1)
-    if scheme == "transposed":
-        m = np.transpose(g, (2, 1, 0))  # (N, i, j) = du_j/dx_i
-    elif scheme == "classic":
-        m = np.transpose(g, (2, 0, 1))  # (N, i, j) = du_i/dx_j
-    else:
-        raise ValueError(f"stretching must be one of ['classic', 'none', 'transposed'], got {scheme!r}")
-    eye = np.eye(3)[None]
-    half = 0.5 * dt * m
-    rhs = alpha.T + np.einsum("nij,nj->ni", half, alpha.T)
-    return np.ascontiguousarray(np.linalg.solve(eye - half, rhs[..., None])[..., 0].T)
+    # (N, i, j): the matrix M of each particle, du_j/dx_i (transposed) or du_i/dx_j (classic)
+    m = np.transpose(g, (2, 1, 0)) if scheme == "transposed" else np.transpose(g, (2, 0, 1))
+    rhs = (alpha + 0.5 * dt * rate).T
+    return np.ascontiguousarray(np.linalg.solve(np.eye(3)[None] - 0.5 * dt * m, rhs[..., None])[..., 0].T)
 
 
 def relax_to_vorticity(alpha: np.ndarray, grad: np.ndarray, factor: float) -> np.ndarray:

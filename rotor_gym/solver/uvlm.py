@@ -115,6 +115,7 @@ class Simulation:
         self.buffer_rows = s.resolved_buffer_rows()
         self.core = core_code(s.ring_core_model)
         self.n_vat = 2.0
+        self._lattice_cache: dict = {}
 
         lat0 = self._local(collective_deg)
         smallest = min(float(np.min(np.abs(lat0.strip_width_m))), float(np.min(lat0.strip_chord_m)) / self.nc)
@@ -150,7 +151,6 @@ class Simulation:
         self.n_pruned = 0
         self.n_ground_removed = 0
         self.max_speed_over_tip = 0.0
-        self._lattice_cache: dict = {}
         self._influence_key = None
         self._influence_lu = None
         self._check_clearance()
@@ -162,14 +162,13 @@ class Simulation:
 
     def _local(self, collective_deg: float):
         key = round(float(collective_deg), 12)
-        lat = self._lattice_cache.get(key) if hasattr(self, "_lattice_cache") else None
+        lat = self._lattice_cache.get(key)
         if lat is None:
             lat = build_local_lattice(self.rotor, self.settings.n_chordwise, self.settings.n_spanwise,
                                       self.settings.spanwise_spacing, collective_deg)
-            if hasattr(self, "_lattice_cache"):
-                if len(self._lattice_cache) > 64:
-                    self._lattice_cache.clear()
-                self._lattice_cache[key] = lat
+            if len(self._lattice_cache) > 64:
+                self._lattice_cache.clear()
+            self._lattice_cache[key] = lat
         return lat
 
     @property

@@ -7,6 +7,7 @@ import tempfile
 
 import numpy as np
 
+from .io.vtk import public_mode
 from .solver.uvlm import Simulation
 from .theory.ground_effect import cheeseman_bennett_power_ratio, cheeseman_bennett_thrust_ratio, hayden_power_ratio
 
@@ -99,6 +100,7 @@ def plot_ground_effect(sweep: dict, path) -> None:
     directory = os.path.dirname(os.path.abspath(path))
     fd, tmp = tempfile.mkstemp(suffix=".png", dir=directory)
     os.close(fd)
+    public_mode(tmp)
     try:
         fig.savefig(tmp, dpi=120)
         os.replace(tmp, path)

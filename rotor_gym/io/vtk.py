@@ -14,10 +14,18 @@ import meshio
 import numpy as np
 
 
+def public_mode(path) -> None:
+    """Give a file made by mkstemp (mode 0600) the permissions a plain open() would."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+
+
 def _write_atomic(mesh: meshio.Mesh, path: Path):
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=".vtu", dir=path.parent)
     os.close(fd)
+    public_mode(tmp)
     try:
         meshio.write(tmp, mesh, file_format="vtu")
         os.replace(tmp, path)

@@ -24,6 +24,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ._jit import parallel_and_serial
+
 INV_FOUR_PI = 1.0 / (4.0 * math.pi)
 
 
@@ -137,8 +139,7 @@ def _particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_
 
 
 SERIAL_WORK = 50_000
-_particles_par = njit(cache=True, parallel=True, fastmath=True)(_particles_on_points)
-_particles_ser = njit(cache=True, fastmath=True)(_particles_on_points)
+_particles_par, _particles_ser = parallel_and_serial(_particles_on_points, fastmath=True, error_model="numpy")
 
 
 def particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out):

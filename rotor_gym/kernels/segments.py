@@ -22,6 +22,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ._jit import parallel_and_serial
+
 FOUR_PI = 4.0 * math.pi
 LAMB_OSEEN_ALPHA = 1.25643
 
@@ -35,8 +37,8 @@ END_EPS = 1e-8
 
 
 @njit(cache=True, inline="always", fastmath=True)
-def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc, core, n_vat):
-    """Velocity (u, v, w) at p of one segment (physics.md sec. 2)."""
+def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc2, core, n_vat):
+    """Velocity (u, v, w) at p of one segment (physics.md sec. 2); rc2 is the core radius squared."""
     r0x = x2 - x1
     r0y = y2 - y1
     r0z = z2 - z1
@@ -47,24 +49,29 @@ def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc, core, n_vat):
     r2y = py - y2
     r2z = pz - z2
     l02 = r0x * r0x + r0y * r0y + r0z * r0z
-    n1 = math.sqrt(r1x * r1x + r1y * r1y + r1z * r1z)
-    n2 = math.sqrt(r2x * r2x + r2y * r2y + r2z * r2z)
-    eps = END_EPS * math.sqrt(l02)
-    if n1 < eps or n2 < eps or l02 == 0.0:
-        return 0.0, 0.0, 0.0
+    s1 = r1x * r1x + r1y * r1y + r1z * r1z
+    s2 = r2x * r2x + r2y * r2y + r2z * r2z
     cx = r1y * r2z - r1z * r2y
     cy = r1z * r2x - r1x * r2z
     cz = r1x * r2y - r1y * r2x
     c2 = cx * cx + cy * cy + cz * cz
+    # Written without early returns so that the loops over segments vectorise: a point
+    # on an end of the segment (or a zero-length segment) gets zero through `valid`,
+    # and the quantities that would divide by zero there are replaced by 1 first.
+    eps2 = (END_EPS * END_EPS) * l02
+    valid = (l02 > 0.0) & (s1 > eps2) & (s2 > eps2)
+    l02 = l02 if l02 > 0.0 else 1.0
+    s1 = s1 if s1 > eps2 else 1.0
+    s2 = s2 if s2 > eps2 else 1.0
     if core == CORE_LAMB_OSEEN:
-        x = LAMB_OSEEN_ALPHA * c2 / (l02 * rc * rc)
-        if x < 1e-8:
-            s = 1.0 - 0.5 * x
-        else:
-            s = -math.expm1(-x) / x
-        k = LAMB_OSEEN_ALPHA / (l02 * rc * rc) * s
+        b = LAMB_OSEEN_ALPHA / (l02 * rc2)
+        x = max(b * c2, 1e-30)
+        # (1 - exp(-x))/x, by its series where 1 - exp(-x) would lose digits (x < 1e-3:
+        # truncation error x^3/24 < 5e-11); exp vectorises where expm1 does not
+        series = 1.0 - x * (0.5 - x * (1.0 / 6.0))
+        k = b * (series if x < 1e-3 else (1.0 - math.exp(-x)) / x)
     elif core == CORE_VATISTAS:
-        a = rc * rc * l02
+        a = rc2 * l02
         if n_vat == 1.0:
             k = 1.0 / (c2 + a)
         elif n_vat == 2.0:
@@ -72,12 +79,34 @@ def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc, core, n_vat):
         else:
             k = 1.0 / (c2**n_vat + a**n_vat) ** (1.0 / n_vat)
     else:
-        if c2 < (eps * eps) * l02:
-            return 0.0, 0.0, 0.0
-        k = 1.0 / c2
-    dot = r0x * (r1x / n1 - r2x / n2) + r0y * (r1y / n1 - r2y / n2) + r0z * (r1z / n1 - r2z / n2)
-    f = gamma / FOUR_PI * k * dot
+        on_line = c2 <= eps2 * l02
+        valid = valid & ~on_line
+        k = 1.0 / (1.0 if on_line else c2)
+    i1 = 1.0 / math.sqrt(s1)
+    i2 = 1.0 / math.sqrt(s2)
+    dot = r0x * (r1x * i1 - r2x * i2) + r0y * (r1y * i1 - r2y * i2) + r0z * (r1z * i1 - r2z * i2)
+    f = gamma / FOUR_PI * k * dot if valid else 0.0
     return f * cx, f * cy, f * cz
+
+
+@njit(cache=True, inline="always", fastmath=True)
+def _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, core, n_vat, ground):
+    """Velocity at p of all segments (and of their images when ground)."""
+    ux = 0.0
+    uy = 0.0
+    uz = 0.0
+    for j in range(xa.shape[0]):
+        du, dv, dw = segment_kernel(px, py, pz, xa[j], ya[j], za[j], xb[j], yb[j], zb[j], gamma[j], rc2[j] + t2, core, n_vat)
+        ux += du
+        uy += dv
+        uz += dw
+    if ground:
+        for j in range(xa.shape[0]):
+            du, dv, dw = segment_kernel(px, py, -pz, xa[j], ya[j], za[j], xb[j], yb[j], zb[j], gamma[j], rc2[j] + t2, core, n_vat)
+            ux += du
+            uy += dv
+            uz -= dw
+    return ux, uy, uz
 
 
 def _segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):
@@ -89,28 +118,31 @@ def _segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, ta
     With ground=True the image system in z = 0 is added (reflect-evaluate-reflect).
     """
     m = targets.shape[0]
-    s = x1.shape[0]
+    # structure-of-arrays copies (the segment list is short) so the inner loops vectorise
+    xa = np.ascontiguousarray(x1[:, 0])
+    ya = np.ascontiguousarray(x1[:, 1])
+    za = np.ascontiguousarray(x1[:, 2])
+    xb = np.ascontiguousarray(x2[:, 0])
+    yb = np.ascontiguousarray(x2[:, 1])
+    zb = np.ascontiguousarray(x2[:, 2])
+    rc2 = rc * rc
     for i in prange(m):
         px = targets[i, 0]
         py = targets[i, 1]
         pz = targets[i, 2]
         t2 = 0.0 if target_core2 is None else target_core2[i]
-        ux = 0.0
-        uy = 0.0
-        uz = 0.0
-        for j in range(s):
-            rcj = math.sqrt(rc[j] * rc[j] + t2)
-            du, dv, dw = segment_kernel(px, py, pz, x1[j, 0], x1[j, 1], x1[j, 2], x2[j, 0], x2[j, 1], x2[j, 2], gamma[j], rcj, core, n_vat)
-            ux += du
-            uy += dv
-            uz += dw
-        if ground:
-            for j in range(s):
-                rcj = math.sqrt(rc[j] * rc[j] + t2)
-                du, dv, dw = segment_kernel(px, py, -pz, x1[j, 0], x1[j, 1], x1[j, 2], x2[j, 0], x2[j, 1], x2[j, 2], gamma[j], rcj, core, n_vat)
-                ux += du
-                uy += dv
-                uz -= dw
+        # the core model is dispatched once per target, so that each summation loop
+        # sees it as a constant and compiles without branches
+        if core == CORE_LAMB_OSEEN:
+            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_LAMB_OSEEN, n_vat, ground)
+        elif core == CORE_VATISTAS and n_vat == 2.0:
+            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, 2.0, ground)
+        elif core == CORE_VATISTAS and n_vat == 1.0:
+            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, 1.0, ground)
+        elif core == CORE_VATISTAS:
+            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, n_vat, ground)
+        else:
+            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_SINGULAR, n_vat, ground)
         out[i, 0] += ux
         out[i, 1] += uy
         out[i, 2] += uz
@@ -123,6 +155,7 @@ def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
     """
     m = points.shape[0]
     nr = rings.shape[0]
+    rc2 = rc * rc
     a = np.zeros((m, nr))
     for i in prange(m):
         px = points[i, 0]
@@ -137,12 +170,12 @@ def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
             uz = 0.0
             for e in range(4):
                 f = (e + 1) % 4
-                du, dv, dw = segment_kernel(px, py, pz, rings[k, e, 0], rings[k, e, 1], rings[k, e, 2], rings[k, f, 0], rings[k, f, 1], rings[k, f, 2], 1.0, rc, core, n_vat)
+                du, dv, dw = segment_kernel(px, py, pz, rings[k, e, 0], rings[k, e, 1], rings[k, e, 2], rings[k, f, 0], rings[k, f, 1], rings[k, f, 2], 1.0, rc2, core, n_vat)
                 ux += du
                 uy += dv
                 uz += dw
                 if ground:
-                    du, dv, dw = segment_kernel(px, py, -pz, rings[k, e, 0], rings[k, e, 1], rings[k, e, 2], rings[k, f, 0], rings[k, f, 1], rings[k, f, 2], 1.0, rc, core, n_vat)
+                    du, dv, dw = segment_kernel(px, py, -pz, rings[k, e, 0], rings[k, e, 1], rings[k, e, 2], rings[k, f, 0], rings[k, f, 1], rings[k, f, 2], 1.0, rc2, core, n_vat)
                     ux += du
                     uy += dv
                     uz -= dw
@@ -153,10 +186,8 @@ def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
 # Each kernel is compiled twice: parallel over targets, and serial for small problems,
 # where starting the worker threads costs more than the arithmetic.
 SERIAL_WORK = 50_000
-_segments_par = njit(cache=True, parallel=True, fastmath=True)(_segments_on_points)
-_segments_ser = njit(cache=True, fastmath=True)(_segments_on_points)
-_rings_par = njit(cache=True, parallel=True, fastmath=True)(_ring_normal_influence)
-_rings_ser = njit(cache=True, fastmath=True)(_ring_normal_influence)
+_segments_par, _segments_ser = parallel_and_serial(_segments_on_points, fastmath=True, error_model="numpy")
+_rings_par, _rings_ser = parallel_and_serial(_ring_normal_influence, fastmath=True, error_model="numpy")
 
 
 def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):

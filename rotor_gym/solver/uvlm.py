@@ -114,7 +114,7 @@ class Simulation:
         self.nsw = self.ns + self.n_hub
         self.buffer_rows = s.resolved_buffer_rows()
         self.core = core_code(s.ring_core_model)
-        self.n_vat = 2.0
+        self.n_vat = 1.0 if s.ring_core_model == "scully" else 2.0  # Scully is Vatistas n = 1
         self._lattice_cache: dict = {}
 
         lat0 = self._local(collective_deg)

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
-
 import numpy as np
 
-from .io.vtk import public_mode
+from .io.files import atomic_path
 from .solver.uvlm import Simulation
 from .theory.ground_effect import cheeseman_bennett_power_ratio, cheeseman_bennett_thrust_ratio, hayden_power_ratio
 
@@ -96,15 +93,8 @@ def plot_ground_effect(sweep: dict, path) -> None:
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=directory)
-    os.close(fd)
-    public_mode(tmp)
     try:
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, path)
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=120)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)

@@ -6,33 +6,17 @@ so an interrupted run never leaves a half-written file.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import meshio
 import numpy as np
 
-
-def public_mode(path) -> None:
-    """Give a file made by mkstemp (mode 0600) the permissions a plain open() would."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
+from .files import atomic_path
 
 
 def _write_atomic(mesh: meshio.Mesh, path: Path):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=path.stem + ".", suffix=".vtu", dir=path.parent)
-    os.close(fd)
-    public_mode(tmp)
-    try:
+    with atomic_path(path, suffix=".vtu") as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def write_vtk(sim, directory, *, step: int | None = None) -> list[Path]:

@@ -45,6 +45,11 @@ class LandingConfig:
     start_height_over_R: tuple = (1.8, 2.6)
     start_sink_rate_m_s: tuple = (0.0, 0.6)
     mass_variation: float = 0.03  # +- fraction, drawn at reset
+    # optional vertical gust (0: none): a 1 - cos pulse of uniform vertical wind, amplitude
+    # drawn in +-gust_max_m_s (positive up), onset in gust_onset_s, length in gust_length_s
+    gust_max_m_s: float = 0.0
+    gust_onset_s: tuple = (0.2, 2.0)
+    gust_length_s: tuple = (0.2, 0.8)
     safe_touchdown_m_s: float = 0.5
     ceiling_over_R: float = 4.0
     max_climb_m_s: float = 4.0
@@ -73,6 +78,11 @@ class LandingConfig:
         _checks.in_range("start_height_over_R[1]", b, a, self.ceiling_over_R)
         _checks.in_range("mass_variation", self.mass_variation, 0.0, 0.5)
         _checks.positive("safe_touchdown_m_s", self.safe_touchdown_m_s)
+        _checks.in_range("gust_max_m_s", self.gust_max_m_s, 0.0, 5.0)
+        for name in ("gust_onset_s", "gust_length_s"):
+            a, b = getattr(self, name)
+            _checks.in_range(f"{name}[0]", a, 0.0, 60.0, lo_open=name == "gust_length_s")
+            _checks.in_range(f"{name}[1]", b, a, 60.0)
 
 
 _HOVER_CACHE: dict = {}
@@ -131,8 +141,10 @@ class RotorGroundEffectEnv(gym.Env):
     Per step: potential-based shaping Phi(s') - Phi(s), Phi = -(shaping_height (h - h_td)/R
     + shaping_speed |h'|/v_safe); an effort term -effort_weight P/P_hover; a smoothness term
     -smoothness_weight (d collective / max step)^2; a cost -step_cost. On touchdown:
-    +touchdown_bonus when |h'| <= v_safe (0.5 m/s), else a penalty growing with the impact
-    speed, -touchdown_bonus/2 (1 + (|h'| - v_safe)/v_safe) capped at -crash_penalty. Leaving
+    a bonus when |h'| <= v_safe (0.5 m/s), graded so that softer is better,
+    touchdown_bonus (1 - |h'|/(2 v_safe)) (100 at rest, 50 at v_safe); else a penalty
+    growing with the impact speed, -touchdown_bonus/2 (1 + (|h'| - v_safe)/v_safe) capped
+    at -crash_penalty. Leaving
     the envelope or a solver failure: -crash_penalty. `sparse_reward=True` keeps only the
     terminal terms. Every term is in `info`.
 
@@ -141,7 +153,9 @@ class RotorGroundEffectEnv(gym.Env):
     A developed hover wake (computed once per process at the top of the start band) is
     placed at a height drawn from `start_height_over_R`, with a sink rate drawn from
     `start_sink_rate_m_s`, a mass within +-`mass_variation` of the hover mass and the
-    collective at the hover value.
+    collective at the hover value. With `gust_max_m_s > 0` a vertical gust is drawn too:
+    a 1 - cos pulse of uniform vertical wind (amplitude within +-gust_max_m_s, onset in
+    `gust_onset_s`, length in `gust_length_s`) that the blades and the wake both see.
 
     ## Episode End
 
@@ -197,6 +211,13 @@ class RotorGroundEffectEnv(gym.Env):
         c = self.config
         return -(c.shaping_height * (h_over_R - c.touchdown_height_over_R) + c.shaping_speed * abs(vz) / c.safe_touchdown_m_s)
 
+    def gust_velocity(self, t: float) -> float:
+        """Vertical gust speed (m/s, up positive) at episode time t: a 1 - cos pulse."""
+        amp, onset, length = self.gust
+        if amp == 0.0 or not onset <= t <= onset + length:
+            return 0.0
+        return 0.5 * amp * (1.0 - math.cos(2.0 * math.pi * (t - onset) / length))
+
     def _observation(self) -> np.ndarray:
         obs = np.array([self.h_over_R, self.vz, self.thrust / self.weight, self.torque / self.hover_torque,
                         self._collective_to_unit(self.collective)], dtype=np.float64)
@@ -214,6 +235,11 @@ class RotorGroundEffectEnv(gym.Env):
         self.vz = -float(rng.uniform(*c.start_sink_rate_m_s))
         self.mass = weight / G * (1.0 + float(rng.uniform(-c.mass_variation, c.mass_variation)))
         self.weight = self.mass * G
+        self.gust = (0.0, 0.0, 1.0)  # amplitude (m/s), onset (s), length (s)
+        if c.gust_max_m_s > 0.0:
+            self.gust = (float(rng.uniform(-c.gust_max_m_s, c.gust_max_m_s)), float(rng.uniform(*c.gust_onset_s)),
+                         float(rng.uniform(*c.gust_length_s)))
+        self.t = 0.0
         self.hover_torque = q_hover
         self.hover_power = p_hover
         if self.sim is None:
@@ -252,7 +278,8 @@ class RotorGroundEffectEnv(gym.Env):
 
         failure = None
         try:
-            sim.set_controls(collective_deg=self.collective, climb_velocity_m_s=self.vz)
+            w = self.gust_velocity(self.t)
+            sim.set_controls(collective_deg=self.collective, climb_velocity_m_s=self.vz, freestream_m_s=(0.0, 0.0, w))
             loads = sim.step()
             thrust, torque, power = loads.thrust_n, loads.torque_nm, loads.power_w
             if not all(math.isfinite(v) for v in (thrust, torque, power)):
@@ -267,6 +294,7 @@ class RotorGroundEffectEnv(gym.Env):
             self.h_over_R = sim.hub_z / self.R
         self.thrust, self.torque = thrust, torque
         self.steps += 1
+        self.t += dt
 
         touchdown = failure is None and self.h_over_R <= c.touchdown_height_over_R
         out = failure is None and not touchdown and (
@@ -283,7 +311,8 @@ class RotorGroundEffectEnv(gym.Env):
         success = bool(touchdown and speed <= c.safe_touchdown_m_s)
         if touchdown:
             if success:
-                terms["terminal"] = c.touchdown_bonus
+                # graded inside the safe band too, so that softer is always better
+                terms["terminal"] = c.touchdown_bonus * (1.0 - 0.5 * speed / c.safe_touchdown_m_s)
             else:
                 terms["terminal"] = -min(c.crash_penalty, 0.5 * c.touchdown_bonus * (1.0 + (speed - c.safe_touchdown_m_s) / c.safe_touchdown_m_s))
         elif out or failure is not None:
@@ -295,7 +324,8 @@ class RotorGroundEffectEnv(gym.Env):
         obs = self._observation()
         info = {f"reward_{k}": float(v) for k, v in terms.items()}
         info.update(h_over_R=float(self.h_over_R), vertical_speed_m_s=float(self.vz), thrust_n=float(thrust),
-                    torque_nm=float(torque), collective_deg=float(self.collective), n_particles=int(sim.n_particles))
+                    torque_nm=float(torque), collective_deg=float(self.collective), n_particles=int(sim.n_particles),
+                    gust_m_s=float(sim.freestream[2]))
         if terminated:
             info["is_success"] = success
             info["touchdown_speed_m_s"] = float(speed) if touchdown else float("nan")

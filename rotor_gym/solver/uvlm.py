@@ -327,13 +327,20 @@ class Simulation:
         return out
 
     # ------------------------------------------------------------------ step
-    def set_controls(self, collective_deg: float | None = None, climb_velocity_m_s: float | None = None):
-        """Change the collective and/or the hub's axial velocity for the next step."""
+    def set_controls(self, collective_deg: float | None = None, climb_velocity_m_s: float | None = None,
+                     freestream_m_s=None):
+        """Change the collective, the hub's axial velocity and/or the uniform onset flow
+        (ground frame; a vertical gust is (0, 0, w)) for the next step."""
         if collective_deg is not None:
             self._check_collective(collective_deg)
             self.collective_deg = float(collective_deg)
         if climb_velocity_m_s is not None:
             self.climb_velocity_m_s = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
+        if freestream_m_s is not None:
+            v = np.asarray(freestream_m_s, dtype=float)
+            if v.shape != (3,) or not np.all(np.isfinite(v)):
+                raise ValueError(f"freestream_m_s must be 3 finite numbers, got {freestream_m_s!r}")
+            self.freestream = v
 
     def set_height(self, height_over_R: float):
         """Move the hub to a new height above the ground (ground runs only)."""
@@ -634,7 +641,7 @@ class Simulation:
 
     # ------------------------------------------------------------------ state
     _STATE = ("step_index", "time_s", "azimuth_rad", "collective_deg", "prev_collective_deg", "hub_z",
-              "climb_velocity_m_s", "gamma", "gamma_prev", "wake_nodes", "wake_gamma", "wake_birth",
+              "climb_velocity_m_s", "freestream", "gamma", "gamma_prev", "wake_nodes", "wake_gamma", "wake_birth",
               "closing_gamma", "last_converted_gamma", "has_converted", "p_pos", "p_alpha", "p_sigma",
               "p_blade", "p_span", "p_birth", "n_pruned", "n_ground_removed", "max_speed_over_tip")
 

@@ -207,3 +207,29 @@ def test_hover_thrust_far_from_the_ground_matches_the_solver():
     thrust = np.mean([env.step(np.zeros(1, dtype=np.float32))[4]["thrust_n"] for _ in range(n)])
     reference = Simulation(get_rotor("caradonna-tung"), 8.0, FIDELITIES["fast"]).run(5.0).thrust_n
     assert abs(thrust / reference - 1.0) < 0.02
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_vertical_gust_changes_thrust_with_its_sign_and_only_while_it_blows(seed):
+    """An updraft through the disk lowers the inflow, so the blades' angle of attack and
+    the thrust rise; a downdraft lowers them. Before the gust both runs are identical."""
+    kw = dict(start_height_over_R=(2.5, 2.5), start_sink_rate_m_s=(0.0, 0.0), mass_variation=0.0, **FAST)
+    calm = RotorGroundEffectEnv(**kw)
+    gusty = RotorGroundEffectEnv(gust_max_m_s=1.0, gust_onset_s=(0.1, 0.2), gust_length_s=(0.4, 0.4), **kw)
+    calm.reset(seed=seed)
+    gusty.reset(seed=seed)
+    amp, onset, length = gusty.gust
+    assert amp != 0.0
+    hold = np.zeros(1, dtype=np.float32)
+    before, peak = [], []
+    for _ in range(int((onset + 0.5 * length) / gusty.sim_dt)):
+        _, _, _, _, ci = calm.step(hold)
+        _, _, _, _, gi = gusty.step(hold)
+        if gusty.t < onset:
+            before.append(ci["thrust_n"] == gi["thrust_n"])
+        else:
+            peak.append(gi["thrust_n"] - ci["thrust_n"])
+    assert before and all(before)
+    assert np.sign(np.mean(peak[-10:])) == np.sign(amp)
+    with pytest.raises(ValueError, match="gust_max_m_s"):
+        RotorGroundEffectEnv(gust_max_m_s=-1.0, **FAST)

@@ -59,3 +59,25 @@ def run_episode(env, policy, seed: int, max_steps: int = 5000) -> dict:
         if terminated or truncated:
             break
     return {"return": total, "steps": step + 1, "terminated": terminated, "truncated": truncated, **info}
+
+
+class FixedCollective:
+    """The simplest descent: hold one collective all the way down.
+
+    Set a little below the out-of-ground-effect hover collective, the rotor sinks; ground
+    effect then raises the thrust near the ground and slows the sink, which is what a
+    pilot relies on in a run-on landing. `offset_deg` is added to the hover collective.
+    """
+
+    def __init__(self, env, offset_deg: float = -0.5):
+        c = env.unwrapped.config
+        lo, hi = c.collective_range_deg
+        collective = c.hover_collective_deg + offset_deg
+        if not lo <= collective <= hi:
+            raise ValueError(f"offset_deg={offset_deg} puts the collective at {collective} deg, outside "
+                             f"collective_range_deg={c.collective_range_deg}")
+        self.offset_deg = offset_deg
+        self.action = np.array([2.0 * (collective - lo) / (hi - lo) - 1.0], dtype=np.float32)
+
+    def __call__(self, obs) -> np.ndarray:
+        return self.action.copy()

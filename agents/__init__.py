@@ -1,0 +1,1 @@
+"""Training, evaluation and baseline scripts for RotorGroundEffect-v0 (run with python -m agents.<name>)."""

@@ -1,0 +1,66 @@
+"""What the agent scripts share: the hyperparameter file, thread limits, output paths."""
+
+from __future__ import annotations
+
+import ast
+import os
+from pathlib import Path
+
+ENV_ID = "RotorGroundEffect-v0"
+# the module-qualified id makes gym.make import rotor_gym itself, also in fresh worker processes
+MAKE_ID = "rotor_gym:" + ENV_ID
+HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams" / "ppo.yml"
+
+
+def load_hyperparams(path=HYPERPARAMS, env_id: str = ENV_ID) -> dict:
+    """The rl-zoo3 entry for `env_id`, with its string fields turned into Python values."""
+    import yaml
+
+    with open(path) as fh:
+        table = yaml.safe_load(fh)
+    if env_id not in table:
+        raise ValueError(f"{path} has no entry for env id {env_id!r} (has {sorted(table)})")
+    hp = dict(table[env_id])
+    for key in ("normalize", "policy_kwargs"):
+        if isinstance(hp.get(key), str):
+            hp[key] = _literal(hp[key])
+    hp["n_timesteps"] = int(hp["n_timesteps"])
+    return hp
+
+
+def _literal(text: str):
+    """Parse "{'a': 1}" or "dict(a=1, b=dict(c=[2]))" without eval."""
+    tree = ast.parse(text, mode="eval").body
+
+    def conv(node):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" and not node.args:
+            return {kw.arg: conv(kw.value) for kw in node.keywords}
+        return ast.literal_eval(node)
+
+    return conv(tree)
+
+
+def limit_threads(n_workers: int, threads_per_worker: int | None = None) -> int:
+    """Numba threads per environment worker so that workers x threads <= cores.
+
+    Sets NUMBA_NUM_THREADS, which forkserver/spawn workers read when they import numba,
+    and limits this process's numba and torch threads the same way. Returns the count.
+    """
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+    if threads_per_worker is None:
+        threads_per_worker = max(1, cores // max(1, n_workers))
+    if threads_per_worker < 1:
+        raise ValueError(f"threads_per_worker={threads_per_worker} must be >= 1")
+    os.environ["NUMBA_NUM_THREADS"] = str(threads_per_worker)
+    import numba
+    import torch
+
+    numba.set_num_threads(min(threads_per_worker, numba.config.NUMBA_NUM_THREADS))
+    torch.set_num_threads(1)  # a 64x64 MLP: more threads only add synchronisation
+    return threads_per_worker
+
+
+def machine() -> dict:
+    from rotor_gym.bench import machine as _machine
+
+    return _machine()

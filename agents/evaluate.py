@@ -1,0 +1,76 @@
+"""Evaluate a trained PPO model on RotorGroundEffect-v0.
+
+    python -m agents.evaluate --model agents/results/ppo_seed0/model.zip --episodes 50
+
+Loads the model and the VecNormalize statistics saved beside it (training=False,
+norm_reward=False), runs --episodes seeded episodes (seeds --seed-start, --seed-start+1,
+...; the default 1000.. are never used in training, which seeds its workers 0.. and
+its evaluation env 10000..), prints a table and writes --json: success rate, touchdown
+speed (mean, max), mean return, time to land, collective activity and the thrust
+fluctuation over the last two rotor revolutions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from agents.common import ENV_ID, MAKE_ID, limit_threads, machine
+
+EVAL_SEED_START = 1000
+
+
+def add_common_arguments(p):
+    p.add_argument("--episodes", type=int, default=50)
+    p.add_argument("--seed-start", type=int, default=EVAL_SEED_START)
+    p.add_argument("--fidelity", default="fast", choices=("fast", "default", "fine"))
+    p.add_argument("--json", type=Path, default=None, help="write the results here")
+    p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
+
+
+def make_env(fidelity: str):
+    import gymnasium as gym
+
+    return gym.make(MAKE_ID, fidelity=fidelity)
+
+
+def report(name_to_result: dict, args, extra: dict | None = None) -> dict:
+    from rotor_gym.evaluation import finite_or_none, format_table
+    from rotor_gym.io.files import write_json
+
+    print(format_table({k: v["summary"] for k, v in name_to_result.items()}))
+    record = {"env_id": ENV_ID, "fidelity": args.fidelity, "seeds": [args.seed_start, args.seed_start + args.episodes - 1],
+              "results": name_to_result, "machine": machine(), "command": " ".join(sys.argv), **(extra or {})}
+    if args.json is not None:
+        write_json(args.json, finite_or_none(record))
+    return record
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--model", type=Path, required=True, help="a PPO .zip")
+    p.add_argument("--vecnormalize", type=Path, default=None,
+                   help="its VecNormalize statistics (default: vecnormalize.pkl or best_vecnormalize.pkl beside the model)")
+    p.add_argument("--name", default="ppo")
+    add_common_arguments(p)
+    args = p.parse_args(argv)
+    if args.episodes < 1:
+        p.error(f"--episodes={args.episodes} must be >= 1")
+    limit_threads(1, args.threads)
+    vecnorm = args.vecnormalize
+    if vecnorm is None:
+        stem = "best_vecnormalize.pkl" if args.model.stem.startswith("best") else "vecnormalize.pkl"
+        vecnorm = args.model.with_name(stem)
+    from rotor_gym.evaluation import SB3Policy, evaluate
+
+    env = make_env(args.fidelity)
+    policy = SB3Policy(args.model, vecnorm, env=env)
+    result = evaluate(env, policy, range(args.seed_start, args.seed_start + args.episodes), progress=True)
+    env.close()
+    report({args.name: result}, args, {"model": str(args.model), "vecnormalize": str(vecnorm)})
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,164 @@
+"""Train PPO on RotorGroundEffect-v0.
+
+    python -m agents.train_ppo --seed 0 --out runs/ppo_seed0
+
+Hyperparameters come from agents/hyperparams/ppo.yml (the file rl-zoo3 reads too);
+--timesteps and --fidelity override it. The run writes into --out:
+
+    model.zip, vecnormalize.pkl      the final policy and its observation statistics
+    best_model.zip, best_vecnormalize.pkl   the best policy seen by the evaluation callback
+    checkpoints/                     every --checkpoint-freq steps, each with its statistics
+    evaluations.npz                  EvalCallback's log (returns, lengths, successes)
+    tb/                              TensorBoard logs
+    run.json                         seed, hyperparameters, steps, wall time, machine
+
+Resume with --resume OUT/checkpoints/ppo_<N>_steps.zip: the statistics saved beside it
+are loaded and training goes on to --timesteps in total.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import time
+from pathlib import Path
+
+from agents.common import ENV_ID, HYPERPARAMS, MAKE_ID, limit_threads, load_hyperparams, machine
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timesteps", type=int, default=None, help="total environment steps (default: the yml's n_timesteps)")
+    p.add_argument("--fidelity", default=None, choices=("fast", "default", "fine"), help="default: the yml's env_kwargs")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--n-envs", type=int, default=None, help="SubprocVecEnv workers (default: the yml's n_envs)")
+    p.add_argument("--threads-per-env", type=int, default=None, help="numba threads per worker (default: cores // n_envs)")
+    p.add_argument("--eval-freq", type=int, default=25_000, help="evaluate every this many steps (all workers together)")
+    p.add_argument("--eval-episodes", type=int, default=5)
+    p.add_argument("--checkpoint-freq", type=int, default=25_000, help="save every this many steps (all workers together)")
+    p.add_argument("--resume", type=Path, default=None, help="a checkpoint .zip to go on from")
+    p.add_argument("--hyperparams", type=Path, default=HYPERPARAMS)
+    p.add_argument("--n-steps", type=int, default=None, help="override the yml's n_steps (rollout length per worker)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc",
+                   help="dummy runs the workers in this process (for tests and debugging)")
+    args = p.parse_args(argv)
+    for name in ("timesteps", "n_envs", "n_steps", "eval_freq", "eval_episodes", "checkpoint_freq"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            p.error(f"--{name.replace('_', '-')}={v} must be >= 1")
+    return args
+
+
+def _vecnormalize_beside(checkpoint: Path) -> Path:
+    """CheckpointCallback names its pair ppo_<N>_steps.zip / ppo_vecnormalize_<N>_steps.pkl."""
+    m = re.fullmatch(r"(.*)_(\d+)_steps", checkpoint.stem)
+    if m:
+        candidate = checkpoint.with_name(f"{m.group(1)}_vecnormalize_{m.group(2)}_steps.pkl")
+    else:
+        candidate = checkpoint.with_name(checkpoint.stem.replace("model", "vecnormalize") + ".pkl")
+    if not candidate.exists():
+        raise FileNotFoundError(f"no VecNormalize statistics beside {checkpoint} (looked for {candidate})")
+    return candidate
+
+
+def train(args) -> dict:
+    hp = load_hyperparams(args.hyperparams)
+    env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
+    if args.fidelity is not None:
+        env_kwargs["fidelity"] = args.fidelity
+    n_envs = args.n_envs or int(hp.pop("n_envs", 1))
+    hp.pop("n_envs", None)
+    timesteps = args.timesteps or hp["n_timesteps"]
+    hp.pop("n_timesteps")
+    normalize = hp.pop("normalize", {}) or {}
+    policy = hp.pop("policy")
+    if args.n_steps is not None:
+        hp["n_steps"] = args.n_steps
+        hp["batch_size"] = min(hp.get("batch_size", 64), args.n_steps * n_envs)
+    threads = limit_threads(n_envs, args.threads_per_env)
+
+    import rotor_gym  # noqa: F401  registers the env, warms the numba cache below
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    from rotor_gym.io.files import atomic_path, write_json
+
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    # compile (or load) the kernels and the hover wake once here, before the workers start
+    import gymnasium as gym
+
+    warm = gym.make(MAKE_ID, **env_kwargs)
+    warm.reset(seed=args.seed)
+    warm.close()
+
+    vec_cls, vec_kwargs = (SubprocVecEnv, {"start_method": "forkserver"}) if args.vec_env == "subproc" else (DummyVecEnv, {})
+    venv = make_vec_env(MAKE_ID, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs, vec_env_cls=vec_cls,
+                        vec_env_kwargs=vec_kwargs)
+    eval_env = make_vec_env(MAKE_ID, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs)  # Monitor-wrapped
+    gamma = hp.get("gamma", 0.99)
+    if args.resume is not None:
+        venv = VecNormalize.load(str(_vecnormalize_beside(args.resume)), venv)
+        venv.training = True
+        model = PPO.load(args.resume, env=venv, device="cpu", tensorboard_log=str(out / "tb"))
+    else:
+        venv = VecNormalize(venv, gamma=gamma, **normalize)
+        model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0, tensorboard_log=str(out / "tb"), **hp)
+    eval_env = VecNormalize(eval_env, training=False, norm_reward=False, gamma=gamma, **{k: v for k, v in normalize.items() if k != "norm_reward"})
+
+    class SaveBestStatistics(BaseCallback):
+        """Saves the VecNormalize statistics beside each new best model."""
+
+        def _on_step(self) -> bool:
+            with atomic_path(out / "best_vecnormalize.pkl") as tmp:
+                venv.save(tmp)
+            return True
+
+    eval_cb = EvalCallback(eval_env, n_eval_episodes=args.eval_episodes, eval_freq=max(args.eval_freq // n_envs, 1),
+                           log_path=str(out), best_model_save_path=str(out), deterministic=True,
+                           callback_on_new_best=SaveBestStatistics(), verbose=0)
+    ckpt_cb = CheckpointCallback(save_freq=max(args.checkpoint_freq // n_envs, 1), save_path=str(out / "checkpoints"),
+                                 name_prefix="ppo", save_vecnormalize=True)
+    remaining = timesteps - model.num_timesteps
+    if remaining <= 0:
+        raise ValueError(f"--timesteps={timesteps} is not above the checkpoint's {model.num_timesteps} steps")
+    t0 = time.perf_counter()
+    try:
+        model.learn(total_timesteps=remaining, callback=CallbackList([ckpt_cb, eval_cb]), tb_log_name=f"ppo_seed{args.seed}",
+                    reset_num_timesteps=args.resume is None, progress_bar=not args.no_progress)
+    finally:
+        wall = time.perf_counter() - t0
+        with atomic_path(out / "model.zip") as tmp:
+            model.save(tmp)
+        with atomic_path(out / "vecnormalize.pkl") as tmp:
+            venv.save(tmp)
+        venv.close()
+        eval_env.close()
+    best = float(eval_cb.best_mean_reward)
+    record = {
+        "env_id": ENV_ID, "algo": "ppo", "seed": args.seed, "timesteps": int(model.num_timesteps),
+        "wall_time_s": wall, "n_envs": n_envs, "numba_threads_per_env": threads, "vec_env": args.vec_env,
+        "env_kwargs": env_kwargs, "hyperparams": {k: (repr(v) if callable(v) else v) for k, v in hp.items()},
+        "policy": policy, "normalize": normalize, "hyperparams_file": str(args.hyperparams),
+        "resumed_from": str(args.resume) if args.resume else None,
+        "best_eval_mean_reward": best if best != float("-inf") else None,
+        "machine": machine(), "command": " ".join(sys.argv),
+    }
+    write_json(out / "run.json", record)
+    return record
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    record = train(args)
+    print(f"trained {record['timesteps']} steps in {record['wall_time_s']:.0f} s -> {args.out}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,115 @@
+"""agents/: hyperparameters, a PPO smoke run with callbacks and VecNormalize save/load,
+resume, evaluation with the saved statistics, and the shared evaluation metrics."""
+
+import inspect
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rotor_gym  # noqa: F401
+from agents import baselines, evaluate, train_ppo
+from agents.common import ENV_ID, load_hyperparams
+from rotor_gym.envs.controllers import FixedCollective, SinkRatePD
+from rotor_gym.evaluation import format_table, run_episode, summarize
+
+
+def test_hyperparams_are_rl_zoo_format_and_valid_ppo_arguments():
+    import yaml
+    from stable_baselines3 import PPO
+
+    with open("agents/hyperparams/ppo.yml") as fh:
+        raw = yaml.safe_load(fh)
+    assert list(raw) == [ENV_ID]  # keyed by the env id, as rl-zoo3 expects
+    hp = load_hyperparams()
+    zoo_keys = {"env_kwargs", "n_envs", "n_timesteps", "policy", "normalize"}
+    ppo_args = set(inspect.signature(PPO.__init__).parameters)
+    unknown = set(hp) - zoo_keys - ppo_args
+    assert not unknown, f"not PPO arguments: {unknown}"
+    assert hp["normalize"] == {"norm_obs": True, "norm_reward": True}
+    assert isinstance(hp["policy_kwargs"], dict)
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ppo")
+    argv = ["--seed", "3", "--timesteps", "256", "--n-steps", "64", "--n-envs", "2", "--fidelity", "fast",
+            "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq", "128", "--out", str(out), "--no-progress"]
+    assert train_ppo.main(argv) == 0
+    return out
+
+
+def test_smoke_training_writes_model_statistics_checkpoints_and_logs(smoke_run):
+    out = smoke_run
+    for name in ("model.zip", "vecnormalize.pkl", "best_model.zip", "best_vecnormalize.pkl", "evaluations.npz", "run.json"):
+        assert (out / name).is_file(), name
+    ckpts = sorted((out / "checkpoints").glob("ppo_*_steps.zip"))
+    assert ckpts and all((c.with_name(c.name.replace("ppo_", "ppo_vecnormalize_").replace(".zip", ".pkl"))).is_file() for c in ckpts)
+    assert any((out / "tb").rglob("events.out.tfevents.*"))
+    run = json.loads((out / "run.json").read_text())
+    assert run["timesteps"] >= 256 and run["seed"] == 3 and run["env_kwargs"]["fidelity"] == "fast"
+    evals = np.load(out / "evaluations.npz")
+    assert evals["results"].shape[0] >= 1 and "successes" in evals.files
+
+
+def test_vecnormalize_statistics_load_for_evaluation_without_updating(smoke_run):
+    from rotor_gym.evaluation import SB3Policy
+
+    env = gym.make(ENV_ID, fidelity="fast")
+    policy = SB3Policy(smoke_run / "model.zip", smoke_run / "vecnormalize.pkl", env=env)
+    vn = policy.vecnormalize
+    assert vn.training is False and vn.norm_reward is False
+    mean_before = vn.obs_rms.mean.copy()
+    obs, _ = env.reset(seed=5)
+    for _ in range(5):
+        obs, *_ = env.step(policy(obs))
+    np.testing.assert_array_equal(vn.obs_rms.mean, mean_before)
+
+
+def test_resume_goes_on_from_a_checkpoint(smoke_run, tmp_path):
+    ckpt = sorted((smoke_run / "checkpoints").glob("ppo_*_steps.zip"), key=lambda p: int(p.stem.split("_")[1]))[-1]
+    argv = ["--seed", "3", "--timesteps", "512", "--n-steps", "64", "--n-envs", "1", "--vec-env", "dummy",
+            "--eval-freq", "100000", "--checkpoint-freq", "100000", "--resume", str(ckpt), "--out", str(tmp_path), "--no-progress"]
+    assert train_ppo.main(argv) == 0
+    run = json.loads((tmp_path / "run.json").read_text())
+    assert run["timesteps"] >= 512 and run["resumed_from"] == str(ckpt)
+
+
+def test_evaluate_script_writes_json_table(smoke_run, tmp_path, capsys):
+    out = tmp_path / "eval.json"
+    assert evaluate.main(["--model", str(smoke_run / "model.zip"), "--episodes", "1", "--json", str(out)]) == 0
+    record = json.loads(out.read_text())
+    summary = record["results"]["ppo"]["summary"]
+    for key in ("success_rate", "touchdown_speed_mean_m_s", "touchdown_speed_max_m_s", "return_mean",
+                "time_to_land_mean_s", "collective_activity_mean_deg_s", "thrust_fluctuation_mean"):
+        assert key in summary
+    assert "| ppo |" in capsys.readouterr().out
+
+
+def test_bad_arguments_are_refused():
+    with pytest.raises(SystemExit):
+        train_ppo.parse_args(["--out", "x", "--timesteps", "0"])
+    with pytest.raises(SystemExit):
+        baselines.main(["--policies", "pd,nonsense", "--episodes", "1"])
+    env = gym.make(ENV_ID, fidelity="fast")
+    with pytest.raises(ValueError, match="offset_deg"):
+        FixedCollective(env, offset_deg=-20.0)
+
+
+def test_episode_metrics_agree_with_the_episode():
+    env = gym.make(ENV_ID, fidelity="fast")
+    m = run_episode(env, SinkRatePD(env), seed=11)
+    dt = env.unwrapped.sim_dt
+    assert m["landed"] and m["is_success"] == (m["touchdown_speed_m_s"] <= env.unwrapped.config.safe_touchdown_m_s)
+    assert m["time_to_land_s"] == pytest.approx(m["steps"] * dt)
+    assert 0.0 <= m["thrust_fluctuation"] < 0.5 and m["collective_activity_deg_s"] > 0.0
+    # a fixed collective moves the collective once, from hover to the fixed value
+    f = run_episode(env, FixedCollective(env, offset_deg=-0.5), seed=11)
+    assert f["collective_activity_deg_s"] * f["steps"] * dt == pytest.approx(0.5, rel=1e-9)
+    s = summarize([m, f])
+    assert s["episodes"] == 2 and 0.0 <= s["success_rate"] <= 1.0
+    assert s["touchdown_speed_max_m_s"] == max(x["touchdown_speed_m_s"] for x in (m, f) if math.isfinite(x["touchdown_speed_m_s"]))
+    table = format_table({"pd": s})
+    assert table.splitlines()[0].startswith("| policy |") and "| pd |" in table

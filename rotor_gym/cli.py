@@ -12,6 +12,10 @@ from . import __version__
 def _settings_from_args(args):
     from .solver.settings import SolverSettings
 
+    if getattr(args, "fidelity", None):
+        from .envs.landing import FIDELITIES
+
+        return FIDELITIES[args.fidelity].with_(profile_drag_cd0=args.cd0)
     kw = {"dpsi_deg": args.dpsi, "n_spanwise": args.n_spanwise, "n_chordwise": args.n_chordwise,
           "profile_drag_cd0": args.cd0}
     return SolverSettings(**kw)
@@ -132,6 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="hub height over the ground in rotor radii (omit: out of ground effect)")
     h.add_argument("--thrust-coefficient", type=float, default=None, metavar="CT_TARGET",
                    help="trim the collective to this C_T (the --collective value is the first guess)")
+    h.add_argument("--fidelity", choices=("fast", "default", "fine"), default=None,
+                   help="use the solver settings of this RotorGroundEffect-v0 fidelity (replaces --dpsi, --n-spanwise, --n-chordwise)")
     h.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     h.add_argument("--vtk", metavar="DIR", help="write blades.vtu and particles.vtu into DIR")
     h.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")

@@ -194,19 +194,23 @@ def test_pd_baseline_lands_softly_on_five_seeds():
         assert res["is_success"], res
 
 
-def test_hover_thrust_far_from_the_ground_matches_the_solver():
-    """At the hover collective, 3.9 R up, the env's thrust over one revolution matches a
-    free hover of the same solver settings within 2 %."""
-    from rotor_gym import Simulation, get_rotor
-    from rotor_gym.envs import FIDELITIES
+def test_hover_thrust_far_from_the_ground_matches_rotor_gym_hover(capsys):
+    """At the hover collective, 3.9 R up, the env's thrust over one revolution matches
+    `rotor-gym hover --fidelity fast` (a free hover with the same solver settings) within 2 %."""
+    import json
+
+    from rotor_gym.cli import main as rotor_gym
 
     env = RotorGroundEffectEnv(start_height_over_R=(3.9, 3.9), start_sink_rate_m_s=(0.0, 0.0),
                                mass_variation=0.0, ceiling_over_R=6.0, **FAST)
     env.reset(seed=0)
     n = env.sim.steps_per_revolution
     thrust = np.mean([env.step(np.zeros(1, dtype=np.float32))[4]["thrust_n"] for _ in range(n)])
-    reference = Simulation(get_rotor("caradonna-tung"), 8.0, FIDELITIES["fast"]).run(5.0).thrust_n
-    assert abs(thrust / reference - 1.0) < 0.02
+    assert rotor_gym(["hover", "--rotor", "caradonna-tung", "--collective", "8", "--revolutions", "5",
+                      "--fidelity", "fast", "--json", "--no-progress"]) == 0
+    reference = json.loads(capsys.readouterr().out)
+    assert reference["dpsi_deg"] == pytest.approx(30.0)
+    assert abs(thrust / reference["thrust_n"] - 1.0) < 0.02
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])

@@ -154,7 +154,7 @@ def env_timing(quick: bool) -> dict:
     """RotorGroundEffect-v0: steps/s per fidelity after the JIT warm-up (compile time is in
     "compile"), reset time after the first reset, and steps/s with 2 SubprocVecEnv workers
     (one numba thread each)."""
-    from .envs.landing import FIDELITIES, RotorGroundEffectEnv
+    from .envs.landing import FIDELITIES, RotorGroundEffectEnv, hover_wake
 
     n = 50 if quick else 400
     out = {}
@@ -166,17 +166,23 @@ def env_timing(quick: bool) -> dict:
         action = np.zeros(1, dtype=np.float32)
         for _ in range(10):
             env.step(action)
-        t0 = time.perf_counter()
-        steps = 0
-        while steps < n:
-            _, _, terminated, truncated, _ = env.step(action)
-            steps += 1
-            if terminated or truncated:
-                env.reset(seed=steps)
-        rate = steps / (time.perf_counter() - t0)
+        rates = []
+        for block in range(5):  # the median of five blocks: the machine is shared and noisy
+            t0 = time.perf_counter()
+            for _ in range(n // 5):
+                _, _, terminated, truncated, _ = env.step(action)
+                if terminated or truncated:
+                    env.reset(seed=block)
+            rates.append((n // 5) / (time.perf_counter() - t0))
+        rate = statistics.median(rates)
         resets = [_time(lambda: env.reset(seed=1), 1) for _ in range(5)]
         out[fidelity] = {"steps_per_s": rate, "first_reset_s": first_reset, "reset_s": statistics.median(resets),
-                         "particles": int(env.sim.n_particles)}
+                         "particles": int(env.sim.n_particles),
+                         # the developed hover wake's thrust at the hover collective sets the weight
+                         "hover_thrust_n": float(hover_wake(fidelity, env.config)[1])}
+    if "fine" in out:
+        for fidelity in out:
+            out[fidelity]["hover_thrust_vs_fine"] = out[fidelity]["hover_thrust_n"] / out["fine"]["hover_thrust_n"] - 1.0
     if not quick:
         out["subproc_2_workers_default"] = _subproc_rate(n)
     return out

@@ -118,6 +118,11 @@ class RotorGroundEffectEnv(gym.Env):
     wake and ground images by one time step (30 deg of rotor azimuth at the default
     fidelity), so the thrust carries the ground effect, the wake's lag and its unsteadiness.
 
+    The vehicle's mass is set so that it hovers out of ground effect at
+    `hover_collective_deg` (8 deg); the rotor turns at constant speed (a governor), so the
+    torque is what the engine supplies; the gear touches the ground when the hub is
+    `touchdown_height_over_R` (0.6 R) above it.
+
     ## Action Space
 
     `Box(-1, 1, (1,), float32)`: the commanded collective, mapped linearly onto
@@ -144,9 +149,8 @@ class RotorGroundEffectEnv(gym.Env):
     a bonus when |h'| <= v_safe (0.5 m/s), graded so that softer is better,
     touchdown_bonus (1 - |h'|/(2 v_safe)) (100 at rest, 50 at v_safe); else a penalty
     growing with the impact speed, -touchdown_bonus/2 (1 + (|h'| - v_safe)/v_safe) capped
-    at -crash_penalty. Leaving
-    the envelope or a solver failure: -crash_penalty. `sparse_reward=True` keeps only the
-    terminal terms. Every term is in `info`.
+    at -crash_penalty. Leaving the envelope or a solver failure: -crash_penalty.
+    `sparse_reward=True` keeps only the terminal terms. Every term is in `info`.
 
     ## Starting State
 
@@ -162,7 +166,9 @@ class RotorGroundEffectEnv(gym.Env):
     terminated: touchdown (h <= touchdown_height_over_R), leaving the envelope (h above
     `ceiling_over_R`, climbing faster than `max_climb_m_s`, sinking faster than
     `max_sink_m_s`) or a solver failure (`info["failure"]`). truncated: only the time limit
-    of the registered spec (2000 steps). `info["is_success"]` on the terminal step.
+    of the registered spec (2000 steps). `info["is_success"]` is True only on the step of a
+    soft touchdown (it is in every step's info, False elsewhere, so that a truncated episode
+    counts as a failure).
 
     ## Arguments
 
@@ -325,9 +331,11 @@ class RotorGroundEffectEnv(gym.Env):
         info = {f"reward_{k}": float(v) for k, v in terms.items()}
         info.update(h_over_R=float(self.h_over_R), vertical_speed_m_s=float(self.vz), thrust_n=float(thrust),
                     torque_nm=float(torque), collective_deg=float(self.collective), n_particles=int(sim.n_particles),
-                    gust_m_s=float(sim.freestream[2]))
+                    gust_m_s=float(sim.freestream[2]),
+                    # on every step, so that an episode the time limit truncates counts as a
+                    # failure in success rates (the TimeLimit wrapper adds no is_success)
+                    is_success=success)
         if terminated:
-            info["is_success"] = success
             info["touchdown_speed_m_s"] = float(speed) if touchdown else float("nan")
             if failure is not None:
                 info["failure"] = failure

@@ -107,7 +107,7 @@ def test_episode_metrics_agree_with_the_episode():
     assert 0.0 <= m["thrust_fluctuation"] < 0.5 and m["collective_activity_deg_s"] > 0.0
     # a fixed collective moves the collective once, from hover to the fixed value
     f = run_episode(env, FixedCollective(env, offset_deg=-0.5), seed=11)
-    assert f["collective_activity_deg_s"] * f["steps"] * dt == pytest.approx(0.5, rel=1e-9)
+    assert f["collective_activity_deg_s"] * f["steps"] * dt == pytest.approx(0.5, rel=1e-6)  # float32 action
     s = summarize([m, f])
     assert s["episodes"] == 2 and 0.0 <= s["success_rate"] <= 1.0
     assert s["touchdown_speed_max_m_s"] == max(x["touchdown_speed_m_s"] for x in (m, f) if math.isfinite(x["touchdown_speed_m_s"]))

@@ -237,3 +237,12 @@ def test_vertical_gust_changes_thrust_with_its_sign_and_only_while_it_blows(seed
     assert np.sign(np.mean(peak[-10:])) == np.sign(amp)
     with pytest.raises(ValueError, match="gust_max_m_s"):
         RotorGroundEffectEnv(gust_max_m_s=-1.0, **FAST)
+
+
+def test_an_episode_the_time_limit_truncates_is_not_a_success():
+    env = make(max_episode_steps=30)  # far from the ground after 30 steps
+    env.reset(seed=0)
+    hover = np.zeros(1, dtype=np.float32)
+    for _ in range(30):
+        obs, reward, term, trunc, info = env.step(hover)
+    assert trunc and not term and info["is_success"] is False

@@ -1,4 +1,5 @@
-"""The validation notebook runs top to bottom (on reduced settings)."""
+"""The notebooks run top to bottom (validation on reduced settings, training on the cheap
+fidelity from the shipped results)."""
 
 from pathlib import Path
 
@@ -10,10 +11,11 @@ nbclient = pytest.importorskip("nbclient", reason="notebook tests need the 'test
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 
 
-def test_validation_notebook_executes(monkeypatch, tmp_path):
+@pytest.mark.parametrize("name", ["validation.ipynb", "training_and_evaluation.ipynb"])
+def test_notebook_executes(name, monkeypatch, tmp_path):
     monkeypatch.setenv("ROTOR_GYM_NOTEBOOK_QUICK", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")
-    nb = nbformat.read(NOTEBOOKS / "validation.ipynb", as_version=4)
+    nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     client = nbclient.NotebookClient(nb, timeout=900, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}})
     client.execute()
     errors = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []) if o.get("output_type") == "error"]

@@ -55,7 +55,10 @@ class LandingConfig:
     max_climb_m_s: float = 4.0
     max_sink_m_s: float = 6.0
     sparse_reward: bool = False
-    shaping_height: float = 1.0
+    # 10 per R of descent: with 1, the shaping gained by a whole descent (1.2-2 R) was small
+    # beside the smoothness cost of exploration noise, and 2 of 3 PPO seeds settled into
+    # hovering until the time limit
+    shaping_height: float = 10.0
     shaping_speed: float = 1.0
     effort_weight: float = 0.002
     smoothness_weight: float = 0.05

@@ -113,3 +113,20 @@ def test_episode_metrics_agree_with_the_episode():
     assert s["touchdown_speed_max_m_s"] == max(x["touchdown_speed_m_s"] for x in (m, f) if math.isfinite(x["touchdown_speed_m_s"]))
     table = format_table({"pd": s})
     assert table.splitlines()[0].startswith("| policy |") and "| pd |" in table
+
+
+def test_report_merges_tables_of_the_same_seeds_only(tmp_path):
+    from agents.report import merge
+
+    summary = {"success_rate": 1.0}
+    a = {"seeds": [1000, 1049], "fidelity": "fast", "results": {"pd": {"summary": summary}}}
+    b = {"seeds": [1000, 1049], "fidelity": "fast", "results": {"ppo": {"summary": summary}}}
+    c = {"seeds": [0, 49], "fidelity": "fast", "results": {"x": {"summary": summary}}}
+    for name, rec in (("a", a), ("b", b), ("c", c)):
+        (tmp_path / f"{name}.json").write_text(json.dumps(rec))
+    merged = merge([tmp_path / "a.json", tmp_path / "b.json"])
+    assert set(merged["results"]) == {"pd", "ppo"}
+    with pytest.raises(ValueError, match="seeds"):
+        merge([tmp_path / "a.json", tmp_path / "c.json"])
+    with pytest.raises(ValueError, match="twice"):
+        merge([tmp_path / "a.json", tmp_path / "a.json"])

@@ -246,3 +246,10 @@ def test_an_episode_the_time_limit_truncates_is_not_a_success():
     for _ in range(30):
         obs, reward, term, trunc, info = env.step(hover)
     assert trunc and not term and info["is_success"] is False
+
+
+def test_registration_carries_time_limit_and_reward_threshold():
+    spec = gym.spec(ENV_ID)
+    assert spec.max_episode_steps == 2000 and spec.reward_threshold is not None
+    assert spec.entry_point == "rotor_gym.envs.landing:RotorGroundEffectEnv"
+    assert gym.make("rotor_gym:" + ENV_ID, fidelity="fast").spec.id == ENV_ID

@@ -6,6 +6,8 @@ import ast
 import os
 from pathlib import Path
 
+from rotor_gym.parallel import worker_environment  # noqa: F401 (re-exported)
+
 ENV_ID = "RotorGroundEffect-v0"
 # the module-qualified id makes gym.make import rotor_gym itself, also in fresh worker processes
 MAKE_ID = "rotor_gym:" + ENV_ID
@@ -43,15 +45,16 @@ def _literal(text: str):
 def limit_threads(n_workers: int, threads_per_worker: int | None = None) -> int:
     """Numba threads per environment worker so that workers x threads <= cores.
 
-    Sets NUMBA_NUM_THREADS, which forkserver/spawn workers read when they import numba,
-    and limits this process's numba and torch threads the same way. Returns the count.
+    Limits this process's numba threads (numba.set_num_threads, a runtime mask) and torch
+    threads, and returns the count; `worker_environment` passes it to worker processes.
+    This process's NUMBA_NUM_THREADS is left alone: numba re-reads it whenever it compiles
+    and refuses a value that differs from the thread pool it already launched.
     """
     cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
     if threads_per_worker is None:
         threads_per_worker = max(1, cores // max(1, n_workers))
     if threads_per_worker < 1:
         raise ValueError(f"threads_per_worker={threads_per_worker} must be >= 1")
-    os.environ["NUMBA_NUM_THREADS"] = str(threads_per_worker)
     import numba
     import torch
 

@@ -24,7 +24,7 @@ import sys
 import time
 from pathlib import Path
 
-from agents.common import ENV_ID, HYPERPARAMS, MAKE_ID, limit_threads, load_hyperparams, machine
+from agents.common import ENV_ID, HYPERPARAMS, MAKE_ID, limit_threads, load_hyperparams, machine, worker_environment
 
 
 def parse_args(argv=None):
@@ -98,8 +98,9 @@ def train(args) -> dict:
     warm.close()
 
     vec_cls, vec_kwargs = (SubprocVecEnv, {"start_method": "forkserver"}) if args.vec_env == "subproc" else (DummyVecEnv, {})
-    venv = make_vec_env(MAKE_ID, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs, vec_env_cls=vec_cls,
-                        vec_env_kwargs=vec_kwargs)
+    with worker_environment(threads):
+        venv = make_vec_env(MAKE_ID, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs, vec_env_cls=vec_cls,
+                            vec_env_kwargs=vec_kwargs)
     eval_env = make_vec_env(MAKE_ID, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs)  # Monitor-wrapped
     gamma = hp.get("gamma", 0.99)
     if args.resume is not None:

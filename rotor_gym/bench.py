@@ -192,9 +192,11 @@ def _subproc_rate(n: int) -> dict:
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
-    os.environ["NUMBA_NUM_THREADS"] = "1"  # read by the forkserver workers at import
-    venv = make_vec_env("rotor_gym:RotorGroundEffect-v0", n_envs=2, seed=0, vec_env_cls=SubprocVecEnv,
-                        vec_env_kwargs={"start_method": "forkserver"})
+    from .parallel import worker_environment
+
+    with worker_environment(1):  # read by the forkserver workers at import
+        venv = make_vec_env("rotor_gym:RotorGroundEffect-v0", n_envs=2, seed=0, vec_env_cls=SubprocVecEnv,
+                            vec_env_kwargs={"start_method": "forkserver"})
     try:
         venv.reset()
         actions = np.zeros((2, 1), dtype=np.float32)

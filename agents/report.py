@@ -26,11 +26,10 @@ def merge(paths) -> dict:
             raise ValueError(f"{path} was evaluated on seeds {record['seeds']} at fidelity {record['fidelity']!r}, "
                              f"the others on seeds {seeds} at {fidelity!r}")
         for name, result in record["results"].items():
-            key = name
-            if key in results:
+            if name in results:
                 raise ValueError(f"policy name {name!r} appears twice (in {sources[name]} and {path})")
-            results[key] = result
-            sources[key] = {"file": str(path), "command": record.get("command"), "model": record.get("model")}
+            results[name] = result
+            sources[name] = {"file": str(path), "command": record.get("command"), "model": record.get("model")}
     return {"seeds": seeds, "fidelity": fidelity, "results": results, "sources": sources}
 
 

@@ -19,8 +19,9 @@ import numpy as np
 from .solver.result import _finite_or_none as finite_or_none  # noqa: F401 (re-exported)
 
 
-def run_episode(env, policy, seed: int, fluctuation_revolutions: float = 2.0) -> dict:
-    """One seeded episode; returns its metrics (plain floats, NaN where undefined)."""
+def run_episode(env, policy, seed: int, fluctuation_revolutions: float = 2.0, max_steps: int = 100_000) -> dict:
+    """One seeded episode of `policy(obs) -> action`; returns its metrics (plain floats, NaN
+    where undefined). `max_steps` stops an env that has no time limit of its own."""
     obs, _ = env.reset(seed=seed)
     if hasattr(policy, "reset"):
         policy.reset()
@@ -32,7 +33,7 @@ def run_episode(env, policy, seed: int, fluctuation_revolutions: float = 2.0) ->
     total = 0.0
     info: dict = {}
     terminated = truncated = False
-    while not (terminated or truncated):
+    while not (terminated or truncated) and len(thrust) < max_steps:
         obs, reward, terminated, truncated, info = env.step(policy(obs))
         total += reward
         thrust.append(info["thrust_n"])

@@ -46,21 +46,6 @@ class SinkRatePD:
         return np.array([np.clip(action, -1.0, 1.0)], dtype=np.float32)
 
 
-def run_episode(env, policy, seed: int, max_steps: int = 5000) -> dict:
-    """Run one episode with `policy(obs) -> action`; returns the terminal info and totals."""
-    obs, _ = env.reset(seed=seed)
-    if hasattr(policy, "reset"):
-        policy.reset()
-    total = 0.0
-    info = {}
-    for step in range(max_steps):
-        obs, reward, terminated, truncated, info = env.step(policy(obs))
-        total += reward
-        if terminated or truncated:
-            break
-    return {"return": total, "steps": step + 1, "terminated": terminated, "truncated": truncated, **info}
-
-
 class FixedCollective:
     """The simplest descent: hold one collective all the way down.
 

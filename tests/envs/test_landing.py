@@ -10,7 +10,8 @@ import pytest
 
 import rotor_gym  # noqa: F401  (registers the environment)
 from rotor_gym.envs import ENV_ID, RotorGroundEffectEnv
-from rotor_gym.envs.controllers import SinkRatePD, run_episode
+from rotor_gym.envs.controllers import SinkRatePD
+from rotor_gym.evaluation import run_episode
 
 FAST = {"fidelity": "fast"}
 
@@ -199,14 +200,14 @@ def test_hover_thrust_far_from_the_ground_matches_rotor_gym_hover(capsys):
     `rotor-gym hover --fidelity fast` (a free hover with the same solver settings) within 2 %."""
     import json
 
-    from rotor_gym.cli import main as rotor_gym
+    from rotor_gym.cli import main as cli_main
 
     env = RotorGroundEffectEnv(start_height_over_R=(3.9, 3.9), start_sink_rate_m_s=(0.0, 0.0),
                                mass_variation=0.0, ceiling_over_R=6.0, **FAST)
     env.reset(seed=0)
     n = env.sim.steps_per_revolution
     thrust = np.mean([env.step(np.zeros(1, dtype=np.float32))[4]["thrust_n"] for _ in range(n)])
-    assert rotor_gym(["hover", "--rotor", "caradonna-tung", "--collective", "8", "--revolutions", "5",
+    assert cli_main(["hover", "--rotor", "caradonna-tung", "--collective", "8", "--revolutions", "5",
                       "--fidelity", "fast", "--json", "--no-progress"]) == 0
     reference = json.loads(capsys.readouterr().out)
     assert reference["dpsi_deg"] == pytest.approx(30.0)

@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.common import ENV_ID, MAKE_ID, limit_threads, machine
+from agents.common import ENV_ID, MAKE_ID, limit_threads, machine, provenance
 
 EVAL_SEED_START = 1000
 
@@ -41,7 +41,7 @@ def report(name_to_result: dict, args, extra: dict | None = None) -> dict:
 
     print(format_table({k: v["summary"] for k, v in name_to_result.items()}))
     record = {"env_id": ENV_ID, "fidelity": args.fidelity, "seeds": [args.seed_start, args.seed_start + args.episodes - 1],
-              "results": name_to_result, "machine": machine(), "command": " ".join(sys.argv), **(extra or {})}
+              "results": name_to_result, "machine": machine(), "command": " ".join(sys.argv), **provenance(), **(extra or {})}
     if args.json is not None:
         write_json(args.json, finite_or_none(record))
     return record

@@ -24,7 +24,7 @@ import sys
 import time
 from pathlib import Path
 
-from agents.common import ENV_ID, HYPERPARAMS, MAKE_ID, limit_threads, load_hyperparams, machine, worker_environment
+from agents.common import ENV_ID, HYPERPARAMS, MAKE_ID, limit_threads, load_hyperparams, machine, provenance, worker_environment
 
 
 def parse_args(argv=None):
@@ -148,7 +148,7 @@ def train(args) -> dict:
         "policy": policy, "normalize": normalize, "hyperparams_file": str(args.hyperparams),
         "resumed_from": str(args.resume) if args.resume else None,
         "best_eval_mean_reward": best if best != float("-inf") else None,
-        "machine": machine(), "command": " ".join(sys.argv),
+        "machine": machine(), "command": " ".join(sys.argv), **provenance(env_kwargs),
     }
     write_json(out / "run.json", record)
     return record

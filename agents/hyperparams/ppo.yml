@@ -17,7 +17,7 @@ RotorGroundEffect-v0:
   env_kwargs:
     fidelity: fast
   n_envs: 2
-  n_timesteps: !!float 2e5
+  n_timesteps: !!float 3e5
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True}"
   n_steps: 1024

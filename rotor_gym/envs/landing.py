@@ -61,9 +61,15 @@ class LandingConfig:
     shaping_height: float = 10.0
     shaping_speed: float = 1.0
     effort_weight: float = 0.002
-    smoothness_weight: float = 0.05
+    # per step of collective at the actuator's rate limit; exploration noise keeps the
+    # actuator at its limit, so this acts as a cost per step while a policy explores:
+    # at 0.05 it outweighed the softness of the landing and PPO learned to land fast
+    smoothness_weight: float = 0.02
     step_cost: float = 0.002
     touchdown_bonus: float = 100.0
+    # fraction of the bonus lost between a touchdown at rest and one at v_safe: at 0.5 a
+    # touchdown just under v_safe kept half the bonus and PPO settled for 0.38 m/s
+    touchdown_grading: float = 0.9
     crash_penalty: float = 100.0
 
     def __post_init__(self):
@@ -81,6 +87,7 @@ class LandingConfig:
         _checks.in_range("start_height_over_R[1]", b, a, self.ceiling_over_R)
         _checks.in_range("mass_variation", self.mass_variation, 0.0, 0.5)
         _checks.positive("safe_touchdown_m_s", self.safe_touchdown_m_s)
+        _checks.in_range("touchdown_grading", self.touchdown_grading, 0.0, 1.0)
         _checks.in_range("gust_max_m_s", self.gust_max_m_s, 0.0, 5.0)
         for name in ("gust_onset_s", "gust_length_s"):
             a, b = getattr(self, name)
@@ -150,7 +157,7 @@ class RotorGroundEffectEnv(gym.Env):
     + shaping_speed |h'|/v_safe); an effort term -effort_weight P/P_hover; a smoothness term
     -smoothness_weight (d collective / max step)^2; a cost -step_cost. On touchdown:
     a bonus when |h'| <= v_safe (0.5 m/s), graded so that softer is better,
-    touchdown_bonus (1 - |h'|/(2 v_safe)) (100 at rest, 50 at v_safe); else a penalty
+    touchdown_bonus (1 - touchdown_grading |h'|/v_safe) (100 at rest, 10 at v_safe); else a penalty
     growing with the impact speed, -touchdown_bonus/2 (1 + (|h'| - v_safe)/v_safe) capped
     at -crash_penalty. Leaving the envelope or a solver failure: -crash_penalty.
     `sparse_reward=True` keeps only the terminal terms. Every term is in `info`.
@@ -219,6 +226,14 @@ class RotorGroundEffectEnv(gym.Env):
     def _potential(self, h_over_R: float, vz: float) -> float:
         c = self.config
         return -(c.shaping_height * (h_over_R - c.touchdown_height_over_R) + c.shaping_speed * abs(vz) / c.safe_touchdown_m_s)
+
+    def touchdown_reward(self, speed_m_s: float) -> float:
+        """The terminal reward of a touchdown at this vertical speed (m/s, >= 0)."""
+        c = self.config
+        v, v_safe = abs(float(speed_m_s)), c.safe_touchdown_m_s
+        if v <= v_safe:  # graded inside the safe band too, so that softer is always better
+            return c.touchdown_bonus * (1.0 - c.touchdown_grading * v / v_safe)
+        return -min(c.crash_penalty, 0.5 * c.touchdown_bonus * (1.0 + (v - v_safe) / v_safe))
 
     def gust_velocity(self, t: float) -> float:
         """Vertical gust speed (m/s, up positive) at episode time t: a 1 - cos pulse."""
@@ -319,11 +334,7 @@ class RotorGroundEffectEnv(gym.Env):
         speed = abs(self.vz)
         success = bool(touchdown and speed <= c.safe_touchdown_m_s)
         if touchdown:
-            if success:
-                # graded inside the safe band too, so that softer is always better
-                terms["terminal"] = c.touchdown_bonus * (1.0 - 0.5 * speed / c.safe_touchdown_m_s)
-            else:
-                terms["terminal"] = -min(c.crash_penalty, 0.5 * c.touchdown_bonus * (1.0 + (speed - c.safe_touchdown_m_s) / c.safe_touchdown_m_s))
+            terms["terminal"] = self.touchdown_reward(speed)
         elif out or failure is not None:
             terms["terminal"] = -c.crash_penalty
         reward = float(sum(terms.values()))

@@ -254,3 +254,21 @@ def test_registration_carries_time_limit_and_reward_threshold():
     assert spec.max_episode_steps == 2000 and spec.reward_threshold is not None
     assert spec.entry_point == "rotor_gym.envs.landing:RotorGroundEffectEnv"
     assert gym.make("rotor_gym:" + ENV_ID, fidelity="fast").spec.id == ENV_ID
+
+
+def test_touchdown_reward_is_softer_is_better_and_a_crash_is_worse_than_any_success():
+    env = RotorGroundEffectEnv(**FAST)
+    c = env.config
+    v_safe = c.safe_touchdown_m_s
+    speeds = np.linspace(0.0, v_safe, 11)
+    safe = np.array([env.touchdown_reward(v) for v in speeds])
+    assert np.all(np.diff(safe) < 0)  # strictly softer is better inside the safe band
+    # the documented end points: the whole bonus at rest, (1 - grading) of it at v_safe
+    assert safe[0] == pytest.approx(c.touchdown_bonus)
+    assert safe[-1] == pytest.approx(c.touchdown_bonus * (1.0 - c.touchdown_grading))
+    crashes = np.array([env.touchdown_reward(v) for v in np.linspace(1.001 * v_safe, 10 * v_safe, 50)])
+    assert np.all(crashes < safe.min()) and np.all(np.diff(crashes) <= 0)
+    assert crashes.min() == pytest.approx(-c.crash_penalty)  # capped
+    # the grading is a validated field
+    with pytest.raises(ValueError, match="touchdown_grading"):
+        RotorGroundEffectEnv(touchdown_grading=1.5, **FAST)

@@ -59,7 +59,13 @@ class LandingConfig:
     # beside the smoothness cost of exploration noise, and 2 of 3 PPO seeds settled into
     # hovering until the time limit
     shaping_height: float = 10.0
-    shaping_speed: float = 1.0
+    # 5 per v_safe of vertical speed, weighted from 0 at shaping_speed_height_over_R above
+    # touchdown to 1 at touchdown: with a weight of 1 everywhere, a policy that reached the
+    # ground fast got little for slowing down before the impact (whose penalty is capped)
+    # and PPO kept crashing at 1-2 m/s; with 5 everywhere, speeding up to descend cost more
+    # at once than the height term paid back within the discount horizon, and PPO hovered
+    shaping_speed: float = 5.0
+    shaping_speed_height_over_R: float = 1.0
     effort_weight: float = 0.002
     # per step of collective at the actuator's rate limit; exploration noise keeps the
     # actuator at its limit, so this acts as a cost per step while a policy explores:
@@ -88,6 +94,7 @@ class LandingConfig:
         _checks.in_range("mass_variation", self.mass_variation, 0.0, 0.5)
         _checks.positive("safe_touchdown_m_s", self.safe_touchdown_m_s)
         _checks.in_range("touchdown_grading", self.touchdown_grading, 0.0, 1.0)
+        _checks.in_range("shaping_speed_height_over_R", self.shaping_speed_height_over_R, 0.0, 10.0, lo_open=True)
         _checks.in_range("gust_max_m_s", self.gust_max_m_s, 0.0, 5.0)
         for name in ("gust_onset_s", "gust_length_s"):
             a, b = getattr(self, name)
@@ -154,7 +161,9 @@ class RotorGroundEffectEnv(gym.Env):
     ## Rewards
 
     Per step: potential-based shaping Phi(s') - Phi(s), Phi = -(shaping_height (h - h_td)/R
-    + shaping_speed |h'|/v_safe); an effort term -effort_weight P/P_hover; a smoothness term
+    + shaping_speed w(h) |h'|/v_safe), where w falls linearly from 1 at touchdown to 0 at
+    `shaping_speed_height_over_R` (1 R) above it, so that speed costs only near the ground;
+    an effort term -effort_weight P/P_hover; a smoothness term
     -smoothness_weight (d collective / max step)^2; a cost -step_cost. On touchdown:
     a bonus when |h'| <= v_safe (0.5 m/s), graded so that softer is better,
     touchdown_bonus (1 - touchdown_grading |h'|/v_safe) (100 at rest, 10 at v_safe); else a penalty
@@ -225,7 +234,9 @@ class RotorGroundEffectEnv(gym.Env):
 
     def _potential(self, h_over_R: float, vz: float) -> float:
         c = self.config
-        return -(c.shaping_height * (h_over_R - c.touchdown_height_over_R) + c.shaping_speed * abs(vz) / c.safe_touchdown_m_s)
+        above = h_over_R - c.touchdown_height_over_R
+        near = min(max(1.0 - above / c.shaping_speed_height_over_R, 0.0), 1.0)
+        return -(c.shaping_height * above + c.shaping_speed * near * abs(vz) / c.safe_touchdown_m_s)
 
     def touchdown_reward(self, speed_m_s: float) -> float:
         """The terminal reward of a touchdown at this vertical speed (m/s, >= 0)."""

@@ -272,3 +272,29 @@ def test_touchdown_reward_is_softer_is_better_and_a_crash_is_worse_than_any_succ
     # the grading is a validated field
     with pytest.raises(ValueError, match="touchdown_grading"):
         RotorGroundEffectEnv(touchdown_grading=1.5, **FAST)
+
+
+def test_shaping_potential_charges_speed_only_near_the_ground():
+    env = RotorGroundEffectEnv(**FAST)
+    c = env.config
+    td, v_safe = c.touchdown_height_over_R, c.safe_touchdown_m_s
+    far = td + c.shaping_speed_height_over_R
+    # at or above the ramp's top the vertical speed costs nothing: only the height counts
+    for vz in (-2.0, 0.0, 1.0):
+        assert env._potential(far + 0.5, vz) == pytest.approx(-c.shaping_height * (far + 0.5 - td))
+    # at touchdown only the speed counts, with its full weight; halfway, half of it
+    assert env._potential(td, -v_safe) == pytest.approx(-c.shaping_speed)
+    half = td + 0.5 * c.shaping_speed_height_over_R
+    assert env._potential(half, -v_safe) == pytest.approx(-c.shaping_height * (half - td) - 0.5 * c.shaping_speed)
+
+
+def test_shaping_rewards_telescope_over_an_episode():
+    env = RotorGroundEffectEnv(**FAST)
+    obs, _ = env.reset(seed=3)
+    phi0 = env._potential(env.h_over_R, env.vz)
+    total = 0.0
+    for k in range(40):
+        _, _, term, _, info = env.step(np.array([np.sin(0.3 * k)], dtype=np.float32))
+        total += info["reward_shaping"]
+        assert not term
+    assert total == pytest.approx(env._potential(env.h_over_R, env.vz) - phi0, abs=1e-9)

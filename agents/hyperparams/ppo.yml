@@ -12,12 +12,17 @@
 #   stretch of a descent; the potential-based shaping carries the longer horizon.
 # - log_std_init -1: collective noise of about 0.37 of the half range (2.2 deg) at the
 #   start, not 6 deg; each jump in collective sheds a starting vortex.
+# - n_timesteps 1e5, and the shipped policy is the best model of the training-time
+#   evaluations (EvalCallback, 5 episodes every 25 000 steps on seeds 10000.., apart from the
+#   test seeds): with this reward PPO lands softly within 25 000-75 000 steps and then drifts
+#   into hovering near the ground (a 1.5e5-step run; with gamma 0.999 or a step cost of 0.01
+#   it hovered or crashed from the start), so more steps do not give a better policy.
 # - n_envs 2: one worker per core of the 2-core reference machine, one numba thread each.
 RotorGroundEffect-v0:
   env_kwargs:
     fidelity: fast
   n_envs: 2
-  n_timesteps: !!float 3e5
+  n_timesteps: !!float 1e5
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True}"
   n_steps: 1024

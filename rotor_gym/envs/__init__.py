@@ -11,10 +11,10 @@ if ENV_ID not in registry:
         id=ENV_ID,
         entry_point="rotor_gym.envs.landing:RotorGroundEffectEnv",
         max_episode_steps=2000,
-        # the PD baseline's mean return on evaluation seeds 1000-1049 at the fast fidelity
-        # (100.5; agents/results/baselines.json): a policy at or above it is "solved".
-        # Shipped PPO seeds scored 50.4 and 19.1 on the same seeds.
-        reward_threshold=100.0,
+        # about the PD baseline's mean return on evaluation seeds 1000-1049 at the fast
+        # fidelity (89.9; agents/results/baselines.json): a policy at or above it is "solved".
+        # The shipped PPO policy (agents/results/ppo_seed0/best_model.zip) scored 93.2.
+        reward_threshold=90.0,
         kwargs={"fidelity": "default"},
     )
 

@@ -130,3 +130,19 @@ def test_report_merges_tables_of_the_same_seeds_only(tmp_path):
         merge([tmp_path / "a.json", tmp_path / "c.json"])
     with pytest.raises(ValueError, match="twice"):
         merge([tmp_path / "a.json", tmp_path / "a.json"])
+
+
+def test_the_shipped_policy_still_lands_softly_in_this_environment():
+    """The shipped model against the current environment: a change to the physics, the
+    observations or the reward that the policy was not trained for shows up here."""
+    from pathlib import Path
+
+    from rotor_gym.evaluation import SB3Policy
+
+    shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0"
+    env = gym.make(ENV_ID, fidelity="fast")
+    policy = SB3Policy(shipped / "best_model.zip", shipped / "best_vecnormalize.pkl", env=env)
+    v_safe = env.unwrapped.config.safe_touchdown_m_s
+    for seed in (1000, 1001):  # the first evaluation seeds
+        m = run_episode(env, policy, seed=seed)
+        assert m["is_success"] and m["touchdown_speed_m_s"] <= v_safe, m

@@ -69,8 +69,8 @@ def test_other_collectives_run_and_order(collective, hover8):
 
 
 def test_convergence_doubling_spanwise_rings_and_halving_the_step():
-    """About 15-20 minutes alone on two cores (the step halving keeps the particles per
-    revolution, as the rings along the stream are split less)."""
+    """The consistent refinement (both wake spacings at once, so the particle cores shrink in
+    step). About 30 minutes alone on two cores (the fine run took 1718 s, 60 029 particles)."""
     base = Simulation(get_rotor("caradonna-tung"), 8.0).run(10.0)
     fine = Simulation(get_rotor("caradonna-tung"), 8.0, SolverSettings(n_spanwise=24, dpsi_deg=5.0)).run(10.0)
     assert abs(fine.CT / base.CT - 1.0) < 0.03

@@ -133,8 +133,8 @@ def test_report_merges_tables_of_the_same_seeds_only(tmp_path):
 
 
 def test_the_shipped_policy_still_lands_softly_in_this_environment():
-    """The shipped model against the current environment: a change to the physics, the
-    observations or the reward that the policy was not trained for shows up here."""
+    """The shipped model against the current environment: a change to the physics or the
+    observations that the policy was not trained for shows up here."""
     from pathlib import Path
 
     from rotor_gym.evaluation import SB3Policy

@@ -1,20 +1,25 @@
 """numba kernels: vortex segments with cores, vortex particles, ground images."""
 
-from .particles import particles_on_points, plain_soa_velocity_gradient, stretching_rate
+from .particles import particles_on_points, particles_on_targets, stretching_rate, with_images
 from .segments import (
     CORE_LAMB_OSEEN,
     CORE_SINGULAR,
     CORE_VATISTAS,
     core_code,
     ring_normal_influence,
+    segment_images,
     segments_on_points,
+    segments_on_targets,
 )
 
 __all__ = [
     "particles_on_points",
-    "plain_soa_velocity_gradient",
+    "particles_on_targets",
+    "with_images",
     "stretching_rate",
     "segments_on_points",
+    "segments_on_targets",
+    "segment_images",
     "ring_normal_influence",
     "core_code",
     "CORE_SINGULAR",

@@ -14,7 +14,8 @@ Arrays are structure-of-arrays: positions and strengths are (3, N) C-contiguous,
 component is a contiguous float64 vector. Gradients come out as (9, M), row 3*i + j
 holding du_i/dx_j.
 
-Images in z = 0: u_img(x) = R u(R x) and grad_img(x) = R grad(R x) R, R = diag(1, 1, -1).
+Images in z = 0 are sources of their own (with_images): the image of a particle at
+(x, y, z) with strength a is at (x, y, -z) with (-a_x, -a_y, a_z).
 """
 
 from __future__ import annotations
@@ -22,168 +23,144 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
 
-from ._jit import parallel_and_serial
+from ._jit import BLOCK, kernel, run_blocks
 
 INV_FOUR_PI = 1.0 / (4.0 * math.pi)
 
 
-@njit(cache=True, inline="always", fastmath=True)
-def _sum_on_point(px, py, pz, ts2, sx, sy, sz, ax, ay, az, ss2, with_grad):
-    """Velocity and gradient at one point from all sources (times 4 pi, sign folded)."""
-    ux = 0.0
-    uy = 0.0
-    uz = 0.0
-    g00 = 0.0
-    g01 = 0.0
-    g02 = 0.0
-    g10 = 0.0
-    g11 = 0.0
-    g12 = 0.0
-    g20 = 0.0
-    g21 = 0.0
-    g22 = 0.0
-    n = sx.shape[0]
-    mix = ts2 >= 0.0
-    for j in range(n):
-        dx = px - sx[j]
-        dy = py - sy[j]
-        dz = pz - sz[j]
-        r2 = dx * dx + dy * dy + dz * dz
-        if mix:
-            s2 = 0.5 * (ts2 + ss2[j])
-        else:
-            s2 = ss2[j]
-        dd = r2 + s2
-        inv_sqrt = 1.0 / math.sqrt(dd)
-        inv = inv_sqrt * inv_sqrt
-        inv5 = inv * inv * inv_sqrt
-        q = (r2 + 2.5 * s2) * inv5
-        cx = dy * az[j] - dz * ay[j]
-        cy = dz * ax[j] - dx * az[j]
-        cz = dx * ay[j] - dy * ax[j]
-        ux -= q * cx
-        uy -= q * cy
-        uz -= q * cz
-        if with_grad:
-            f = 3.0 * (r2 + 3.5 * s2) * inv5 * inv
-            fcx = f * cx
-            fcy = f * cy
-            fcz = f * cz
-            qax = q * ax[j]
-            qay = q * ay[j]
-            qaz = q * az[j]
-            # - q eps_ijm a_m: (0,1)->-a_z, (0,2)->+a_y, (1,0)->+a_z, (1,2)->-a_x, (2,0)->-a_y, (2,1)->+a_x
-            g00 += fcx * dx
-            g01 += fcx * dy - qaz
-            g02 += fcx * dz + qay
-            g10 += fcy * dx + qaz
-            g11 += fcy * dy
-            g12 += fcy * dz - qax
-            g20 += fcz * dx - qay
-            g21 += fcz * dy + qax
-            g22 += fcz * dz
-    return ux, uy, uz, g00, g01, g02, g10, g11, g12, g20, g21, g22
+# Targets are taken in blocks of BLOCK; for each source the block's targets are updated
+# together, so the compiler vectorises over targets, not over sources, and each target's
+# sum runs over the sources in their order (rotor_gym/kernels/_jit.py).
 
 
-def _particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out):
-    """Add the particles' velocity (3, M) and, if with_grad, gradient (9, M) at the targets.
+@kernel
+def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, blk_lo, blk_hi):
+    """Add the sources' velocity (3, M) at every target and their gradient (9, M - grad_from)
+    at targets grad_from.. . Sources n_vel.. add to the gradient only.
 
-    tsig2: (M,) target core squared for particle targets, or -1 for plain points.
+    tsig2: (M,) target core squared for particle targets (mixed core (s_p^2 + s_q^2)/2),
+    or a negative value for a plain point (each source's own core). Blocks blk_lo..blk_hi.
     """
     m = tpos.shape[1]
-    sx = spos[0]
-    sy = spos[1]
-    sz = spos[2]
-    ax = salpha[0]
-    ay = salpha[1]
-    az = salpha[2]
-    for i in prange(m):
-        px = tpos[0, i]
-        py = tpos[1, i]
-        pz = tpos[2, i]
-        ts2 = tsig2[i]
-        ux, uy, uz, g00, g01, g02, g10, g11, g12, g20, g21, g22 = _sum_on_point(
-            px, py, pz, ts2, sx, sy, sz, ax, ay, az, ssig2, with_grad
-        )
-        if ground:
-            vx, vy, vz, h00, h01, h02, h10, h11, h12, h20, h21, h22 = _sum_on_point(
-                px, py, -pz, ts2, sx, sy, sz, ax, ay, az, ssig2, with_grad
-            )
-            ux += vx
-            uy += vy
-            uz -= vz
-            g00 += h00
-            g01 += h01
-            g02 -= h02
-            g10 += h10
-            g11 += h11
-            g12 -= h12
-            g20 -= h20
-            g21 -= h21
-            g22 += h22
-        u_out[0, i] += INV_FOUR_PI * ux
-        u_out[1, i] += INV_FOUR_PI * uy
-        u_out[2, i] += INV_FOUR_PI * uz
-        if with_grad:
-            g_out[0, i] += INV_FOUR_PI * g00
-            g_out[1, i] += INV_FOUR_PI * g01
-            g_out[2, i] += INV_FOUR_PI * g02
-            g_out[3, i] += INV_FOUR_PI * g10
-            g_out[4, i] += INV_FOUR_PI * g11
-            g_out[5, i] += INV_FOUR_PI * g12
-            g_out[6, i] += INV_FOUR_PI * g20
-            g_out[7, i] += INV_FOUR_PI * g21
-            g_out[8, i] += INV_FOUR_PI * g22
+    n = spos.shape[1]
+    for blk in range(blk_lo, blk_hi):
+        i0 = blk * BLOCK
+        nb = min(BLOCK, m - i0)
+        acc = np.zeros((12, BLOCK))
+        ca = np.zeros(BLOCK)
+        cb = np.zeros(BLOCK)
+        px = np.zeros(BLOCK)
+        py = np.zeros(BLOCK)
+        pz = np.zeros(BLOCK)
+        for k in range(nb):
+            px[k] = tpos[0, i0 + k]
+            py[k] = tpos[1, i0 + k]
+            pz[k] = tpos[2, i0 + k]
+            t = tsig2[i0 + k]
+            # core squared seen by this target: ca * s_q^2 + cb
+            ca[k] = 0.5 if t >= 0.0 else 1.0
+            cb[k] = 0.5 * t if t >= 0.0 else 0.0
+        grad = i0 + nb > grad_from
+        for j in range(n if grad else min(n_vel, n)):
+            sx = spos[0, j]
+            sy = spos[1, j]
+            sz = spos[2, j]
+            ax = salpha[0, j]
+            ay = salpha[1, j]
+            az = salpha[2, j]
+            s2j = ssig2[j]
+            wv = 1.0 if j < n_vel else 0.0
+            if grad:
+                for k in range(nb):
+                    dx = px[k] - sx
+                    dy = py[k] - sy
+                    dz = pz[k] - sz
+                    r2 = dx * dx + dy * dy + dz * dz
+                    s2 = ca[k] * s2j + cb[k]
+                    inv_sqrt = 1.0 / math.sqrt(r2 + s2)
+                    inv = inv_sqrt * inv_sqrt
+                    inv5 = inv * inv * inv_sqrt
+                    q = (r2 + 2.5 * s2) * inv5
+                    cx = dy * az - dz * ay
+                    cy = dz * ax - dx * az
+                    cz = dx * ay - dy * ax
+                    qw = q * wv
+                    acc[0, k] -= qw * cx
+                    acc[1, k] -= qw * cy
+                    acc[2, k] -= qw * cz
+                    f = 3.0 * (r2 + 3.5 * s2) * inv5 * inv
+                    fcx = f * cx
+                    fcy = f * cy
+                    fcz = f * cz
+                    qax = q * ax
+                    qay = q * ay
+                    qaz = q * az
+                    # - q eps_ijm a_m: (0,1)->-a_z, (0,2)->+a_y, (1,0)->+a_z, (1,2)->-a_x, (2,0)->-a_y, (2,1)->+a_x
+                    acc[3, k] += fcx * dx
+                    acc[4, k] += fcx * dy - qaz
+                    acc[5, k] += fcx * dz + qay
+                    acc[6, k] += fcy * dx + qaz
+                    acc[7, k] += fcy * dy
+                    acc[8, k] += fcy * dz - qax
+                    acc[9, k] += fcz * dx - qay
+                    acc[10, k] += fcz * dy + qax
+                    acc[11, k] += fcz * dz
+            else:
+                for k in range(nb):
+                    dx = px[k] - sx
+                    dy = py[k] - sy
+                    dz = pz[k] - sz
+                    r2 = dx * dx + dy * dy + dz * dz
+                    s2 = ca[k] * s2j + cb[k]
+                    inv_sqrt = 1.0 / math.sqrt(r2 + s2)
+                    inv = inv_sqrt * inv_sqrt
+                    q = (r2 + 2.5 * s2) * inv * inv * inv_sqrt
+                    acc[0, k] -= q * (dy * az - dz * ay)
+                    acc[1, k] -= q * (dz * ax - dx * az)
+                    acc[2, k] -= q * (dx * ay - dy * ax)
+        for k in range(nb):
+            i = i0 + k
+            u_out[0, i] += INV_FOUR_PI * acc[0, k]
+            u_out[1, i] += INV_FOUR_PI * acc[1, k]
+            u_out[2, i] += INV_FOUR_PI * acc[2, k]
+            if i >= grad_from:
+                for c in range(9):
+                    g_out[c, i - grad_from] += INV_FOUR_PI * acc[3 + c, k]
 
 
-SERIAL_WORK = 50_000
-_particles_par, _particles_ser = parallel_and_serial(_particles_on_points, fastmath=True, error_model="numpy")
+
+
+def with_images(pos, alpha, sig2):
+    """The sources and their images in z = 0, concatenated: the image of a particle at
+    (x, y, z) with strength (a_x, a_y, a_z) is at (x, y, -z) with (-a_x, -a_y, a_z), which
+    is u_img(x) = R u(R x), R = diag(1, 1, -1), written as sources."""
+    ipos = pos.copy()
+    ipos[2] = -ipos[2]
+    ialpha = -alpha
+    ialpha[2] = alpha[2]
+    return (np.ascontiguousarray(np.concatenate([pos, ipos], axis=1)),
+            np.ascontiguousarray(np.concatenate([alpha, ialpha], axis=1)), np.concatenate([sig2, sig2]))
+
+
+def particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out):
+    """Velocity of sources 0..n_vel-1 at every target (3, M), added to u_out, and gradient
+    of all sources at targets grad_from.. (9, M - grad_from), added to g_out. No images:
+    pass them as sources (with_images). The bits do not depend on the number of threads."""
+    m = tpos.shape[1]
+    run_blocks(_particles_on_targets, m, m * spos.shape[1], tpos, np.ascontiguousarray(tsig2, dtype=np.float64), spos,
+               salpha, np.ascontiguousarray(ssig2, dtype=np.float64), int(n_vel), int(grad_from), u_out, g_out)
 
 
 def particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out):
-    """Add the particles' velocity (3, M) and, if with_grad, gradient (9, M) at the targets.
-
-    Runs in parallel over targets, or serially when the work is too small to pay for
-    starting the threads. tsig2: (M,) target core squared for particle targets, or -1.
-    """
-    work = tpos.shape[1] * spos.shape[1] * (2 if ground else 1)
-    fn = _particles_ser if work < SERIAL_WORK else _particles_par
-    fn(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out)
-
-
-@njit(cache=True, parallel=True, fastmath=True)
-def plain_soa_velocity_gradient(tx, ty, tz, tsig2, sx, sy, sz, ax, ay, az, ssig2, ux, uy, uz, grad):
-    """Reference for the benchmark: the same arithmetic as particles_on_points (no images)
-    written as the plainest structure-of-arrays loop, one accumulator array per output."""
-    m = tx.shape[0]
-    n = sx.shape[0]
-    for i in prange(m):
-        for j in range(n):
-            dx = tx[i] - sx[j]
-            dy = ty[i] - sy[j]
-            dz = tz[i] - sz[j]
-            r2 = dx * dx + dy * dy + dz * dz
-            s2 = 0.5 * (tsig2[i] + ssig2[j])
-            dd = r2 + s2
-            q = (r2 + 2.5 * s2) / dd**2.5
-            f = 3.0 * (r2 + 3.5 * s2) / dd**3.5
-            cx = dy * az[j] - dz * ay[j]
-            cy = dz * ax[j] - dx * az[j]
-            cz = dx * ay[j] - dy * ax[j]
-            ux[i] -= INV_FOUR_PI * q * cx
-            uy[i] -= INV_FOUR_PI * q * cy
-            uz[i] -= INV_FOUR_PI * q * cz
-            grad[0, i] += INV_FOUR_PI * (f * cx * dx)
-            grad[1, i] += INV_FOUR_PI * (f * cx * dy - q * az[j])
-            grad[2, i] += INV_FOUR_PI * (f * cx * dz + q * ay[j])
-            grad[3, i] += INV_FOUR_PI * (f * cy * dx + q * az[j])
-            grad[4, i] += INV_FOUR_PI * (f * cy * dy)
-            grad[5, i] += INV_FOUR_PI * (f * cy * dz - q * ax[j])
-            grad[6, i] += INV_FOUR_PI * (f * cz * dx - q * ay[j])
-            grad[7, i] += INV_FOUR_PI * (f * cz * dy + q * ax[j])
-            grad[8, i] += INV_FOUR_PI * (f * cz * dz)
+    """Add the particles' velocity (3, M) and, if with_grad, gradient (9, M) at the targets,
+    with their images in z = 0 when ground. tsig2: (M,) target core squared for particle
+    targets, or -1 for plain points."""
+    if ground:
+        spos, salpha, ssig2 = with_images(spos, salpha, ssig2)
+    m = tpos.shape[1]
+    particles_on_targets(tpos, tsig2, spos, salpha, ssig2, spos.shape[1], 0 if with_grad else m, u_out,
+                         g_out if with_grad else np.zeros((9, 0)))
 
 
 def stretching_rate(grad: np.ndarray, alpha: np.ndarray, scheme: str) -> np.ndarray:

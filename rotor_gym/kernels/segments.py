@@ -20,9 +20,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from ._jit import parallel_and_serial
+from ._jit import BLOCK, FASTMATH, kernel, run_blocks
 
 FOUR_PI = 4.0 * math.pi
 LAMB_OSEEN_ALPHA = 1.25643
@@ -36,7 +36,7 @@ CORE_MODELS = {"singular": CORE_SINGULAR, "lamb-oseen": CORE_LAMB_OSEEN, "vatist
 END_EPS = 1e-8
 
 
-@njit(cache=True, inline="always", fastmath=True)
+@njit(cache=True, inline="always", fastmath=FASTMATH)
 def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc2, core, n_vat):
     """Velocity (u, v, w) at p of one segment (physics.md sec. 2); rc2 is the core radius squared."""
     r0x = x2 - x1
@@ -89,75 +89,76 @@ def segment_kernel(px, py, pz, x1, y1, z1, x2, y2, z2, gamma, rc2, core, n_vat):
     return f * cx, f * cy, f * cz
 
 
-@njit(cache=True, inline="always", fastmath=True)
-def _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, core, n_vat, ground):
-    """Velocity at p of all segments (and of their images when ground)."""
-    ux = 0.0
-    uy = 0.0
-    uz = 0.0
+@njit(cache=True, inline="always", fastmath=FASTMATH)
+def _block_sum(px, py, pz, t2, nb, acc, xa, ya, za, xb, yb, zb, gamma, rc2, core, n_vat):
+    """acc[:, k] += velocity at target k < nb of every segment, one segment at a time
+    (vectorised over the block's targets; each target's sum in segment order)."""
     for j in range(xa.shape[0]):
-        du, dv, dw = segment_kernel(px, py, pz, xa[j], ya[j], za[j], xb[j], yb[j], zb[j], gamma[j], rc2[j] + t2, core, n_vat)
-        ux += du
-        uy += dv
-        uz += dw
-    if ground:
-        for j in range(xa.shape[0]):
-            du, dv, dw = segment_kernel(px, py, -pz, xa[j], ya[j], za[j], xb[j], yb[j], zb[j], gamma[j], rc2[j] + t2, core, n_vat)
-            ux += du
-            uy += dv
-            uz -= dw
-    return ux, uy, uz
+        x1 = xa[j]
+        y1 = ya[j]
+        z1 = za[j]
+        x2 = xb[j]
+        y2 = yb[j]
+        z2 = zb[j]
+        g = gamma[j]
+        r2 = rc2[j]
+        for k in range(nb):
+            du, dv, dw = segment_kernel(px[k], py[k], pz[k], x1, y1, z1, x2, y2, z2, g, r2 + t2[k], core, n_vat)
+            acc[0, k] += du
+            acc[1, k] += dv
+            acc[2, k] += dw
 
 
-def _segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):
-    """Add to out (M, 3) the velocity of S segments (x1, x2: (S, 3), gamma, rc: (S,)).
-
-    target_core2 (M,), optional: a target of finite size (a vortex particle) sees each
-    segment through the combined core sqrt(rc^2 + target_core2), as particles see each
-    other through their mixed cores.
-    With ground=True the image system in z = 0 is added (reflect-evaluate-reflect).
-    """
-    m = targets.shape[0]
-    # structure-of-arrays copies (the segment list is short) so the inner loops vectorise
-    xa = np.ascontiguousarray(x1[:, 0])
-    ya = np.ascontiguousarray(x1[:, 1])
-    za = np.ascontiguousarray(x1[:, 2])
-    xb = np.ascontiguousarray(x2[:, 0])
-    yb = np.ascontiguousarray(x2[:, 1])
-    zb = np.ascontiguousarray(x2[:, 2])
-    rc2 = rc * rc
-    for i in prange(m):
-        px = targets[i, 0]
-        py = targets[i, 1]
-        pz = targets[i, 2]
-        t2 = 0.0 if target_core2 is None else target_core2[i]
-        # the core model is dispatched once per target, so that each summation loop
-        # sees it as a constant and compiles without branches
+@kernel
+def _segments_on_targets(tpos, tcore2, x1, x2, gamma, rc2, core, n_vat, out, blk_lo, blk_hi):
+    """Add to out (3, M) the velocity at tpos (3, M) of S segments (x1, x2: (3, S)); a
+    target sees segment j through the core rc2[j] + tcore2[i] (squared). Blocks blk_lo..blk_hi."""
+    m = tpos.shape[1]
+    xa = x1[0]
+    ya = x1[1]
+    za = x1[2]
+    xb = x2[0]
+    yb = x2[1]
+    zb = x2[2]
+    for blk in range(blk_lo, blk_hi):
+        i0 = blk * BLOCK
+        nb = min(BLOCK, m - i0)
+        acc = np.zeros((3, BLOCK))
+        px = np.zeros(BLOCK)
+        py = np.zeros(BLOCK)
+        pz = np.zeros(BLOCK)
+        t2 = np.zeros(BLOCK)
+        for k in range(nb):
+            px[k] = tpos[0, i0 + k]
+            py[k] = tpos[1, i0 + k]
+            pz[k] = tpos[2, i0 + k]
+            t2[k] = tcore2[i0 + k]
+        # the core model is dispatched once per block, so that each summation loop sees
+        # it as a constant and compiles without branches
         if core == CORE_LAMB_OSEEN:
-            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_LAMB_OSEEN, n_vat, ground)
+            _block_sum(px, py, pz, t2, nb, acc, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_LAMB_OSEEN, n_vat)
         elif core == CORE_VATISTAS and n_vat == 2.0:
-            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, 2.0, ground)
+            _block_sum(px, py, pz, t2, nb, acc, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, 2.0)
         elif core == CORE_VATISTAS and n_vat == 1.0:
-            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, 1.0, ground)
+            _block_sum(px, py, pz, t2, nb, acc, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, 1.0)
         elif core == CORE_VATISTAS:
-            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, n_vat, ground)
+            _block_sum(px, py, pz, t2, nb, acc, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_VATISTAS, n_vat)
         else:
-            ux, uy, uz = _sum_segments(px, py, pz, t2, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_SINGULAR, n_vat, ground)
-        out[i, 0] += ux
-        out[i, 1] += uy
-        out[i, 2] += uz
+            _block_sum(px, py, pz, t2, nb, acc, xa, ya, za, xb, yb, zb, gamma, rc2, CORE_SINGULAR, n_vat)
+        for k in range(nb):
+            out[0, i0 + k] += acc[0, k]
+            out[1, i0 + k] += acc[1, k]
+            out[2, i0 + k] += acc[2, k]
 
 
-def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
-    """A[i, k] = normal velocity at points[i] of ring k of unit circulation (and its image).
-
-    rings: (K, 4, 3) corner nodes in circulation order.
+@kernel
+def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground, a, lo, hi):
+    """a[i, k] = normal velocity at points[i] of ring k of unit circulation (and its image),
+    for points lo..hi. rings: (K, 4, 3) corner nodes in circulation order.
     """
-    m = points.shape[0]
     nr = rings.shape[0]
     rc2 = rc * rc
-    a = np.zeros((m, nr))
-    for i in prange(m):
+    for i in range(lo, hi):
         px = points[i, 0]
         py = points[i, 1]
         pz = points[i, 2]
@@ -180,28 +181,56 @@ def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
                     uy += dv
                     uz -= dw
             a[i, k] = ux * nx + uy * ny + uz * nz
-    return a
 
 
-# Each kernel is compiled twice: parallel over targets, and serial for small problems,
-# where starting the worker threads costs more than the arithmetic.
-SERIAL_WORK = 50_000
-_segments_par, _segments_ser = parallel_and_serial(_segments_on_points, fastmath=True, error_model="numpy")
-_rings_par, _rings_ser = parallel_and_serial(_ring_normal_influence, fastmath=True, error_model="numpy")
+def segment_images(x1, x2, gamma):
+    """Segments (S, 3) and their images in z = 0, concatenated: the image of a segment from
+    x1 to x2 with circulation G runs from R x1 to R x2 with -G, R = diag(1, 1, -1), which
+    is u_img(x) = R u(R x) written as segments."""
+    i1 = x1.copy()
+    i2 = x2.copy()
+    i1[:, 2] = -i1[:, 2]
+    i2[:, 2] = -i2[:, 2]
+    return np.concatenate([x1, i1]), np.concatenate([x2, i2]), np.concatenate([gamma, -gamma])
+
+
+def segments_on_targets(tpos, tcore2, x1, x2, gamma, rc2, core, n_vat, out):
+    """Add to out (3, M) the velocity at tpos (3, M) of segments x1, x2 (3, S) with
+    circulation gamma and core squared rc2 (S,), seen through rc2 + tcore2 (M,). No
+    images: pass them as segments (segment_images). The bits do not depend on the number
+    of threads."""
+    m = tpos.shape[1]
+    run_blocks(_segments_on_targets, m, m * x1.shape[1], tpos, tcore2, x1, x2, gamma, rc2, core, float(n_vat), out)
 
 
 def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):
-    """Add to out (M, 3) the velocity of S segments; see _segments_on_points."""
-    work = targets.shape[0] * x1.shape[0] * (2 if ground else 1)
-    fn = _segments_ser if work < SERIAL_WORK else _segments_par
-    fn(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2)
+    """Add to out (M, 3) the velocity of S segments (x1, x2: (S, 3), gamma, rc: (S,)).
+
+    target_core2 (M,), optional: a target of finite size (a vortex particle) sees each
+    segment through the combined core sqrt(rc^2 + target_core2), as particles see each
+    other through their mixed cores. With ground=True the image system in z = 0 is added.
+    """
+    if ground:
+        x1, x2, gamma = segment_images(x1, x2, gamma)
+        rc = np.concatenate([rc, rc])
+    m = targets.shape[0]
+    tpos = np.ascontiguousarray(targets.T, dtype=np.float64)
+    tcore2 = np.zeros(m) if target_core2 is None else np.ascontiguousarray(target_core2, dtype=np.float64)
+    u = np.zeros((3, m))
+    segments_on_targets(tpos, tcore2, np.ascontiguousarray(x1.T, dtype=np.float64),
+                        np.ascontiguousarray(x2.T, dtype=np.float64), np.ascontiguousarray(gamma, dtype=np.float64),
+                        np.ascontiguousarray(rc * rc, dtype=np.float64), core, n_vat, u)
+    out += u.T
 
 
 def ring_normal_influence(points, normals, rings, rc, core, n_vat, ground):
     """A[i, k] = normal velocity at points[i] of ring k of unit circulation (and its image)."""
-    work = points.shape[0] * rings.shape[0] * 4 * (2 if ground else 1)
-    fn = _rings_ser if work < SERIAL_WORK else _rings_par
-    return fn(points, normals, rings, rc, core, n_vat, ground)
+    m = points.shape[0]
+    a = np.zeros((m, rings.shape[0]))
+    work = m * rings.shape[0] * 4 * (2 if ground else 1)
+    run_blocks(_ring_normal_influence, m, work, points, normals, rings, float(rc), core, float(n_vat), bool(ground), a,
+               block=1)
+    return a
 
 
 def core_code(name: str) -> int:

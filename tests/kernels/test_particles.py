@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rotor_gym.kernels.particles import particles_on_points, plain_soa_velocity_gradient, stretching_rate
+from rotor_gym.kernels.particles import particles_on_points, particles_on_targets, stretching_rate
 
 
 def _field(targets, pos, alpha, sigma, ground=False, tsig=None):
@@ -104,13 +104,96 @@ def test_image_particles_cancel_normal_velocity_on_the_ground():
     assert np.max(np.abs(u[2])) < 1e-10 * scale
 
 
-def test_production_kernel_matches_plain_loop():
+def _numpy_field(targets, tsig2, pos, alpha, sig2):
+    """The formulas of physics.md sec. 3 evaluated with numpy broadcasting (M x N)."""
+    d = targets[:, :, None] - pos[:, None, :]                          # (3, M, N)
+    r2 = np.sum(d * d, axis=0)
+    s2 = np.where(tsig2[:, None] >= 0, 0.5 * (tsig2[:, None] + sig2[None, :]), sig2[None, :])
+    dd = r2 + s2
+    q = (r2 + 2.5 * s2) / dd**2.5
+    f = 3.0 * (r2 + 3.5 * s2) / dd**3.5
+    c = np.cross(d, alpha[:, None, :], axis=0)                         # d x a
+    u = -np.sum(q * c, axis=2) / (4 * math.pi)
+    eps = np.zeros((3, 3, 3))
+    eps[0, 1, 2] = eps[1, 2, 0] = eps[2, 0, 1] = 1.0
+    eps[0, 2, 1] = eps[2, 1, 0] = eps[1, 0, 2] = -1.0
+    g = (np.einsum("imn,jmn->ijm", f * c, d) - np.einsum("ijk,mn,kn->ijm", eps, q, alpha)) / (4 * math.pi)
+    return u, g.reshape(9, -1)
+
+
+def test_kernel_matches_the_closed_form_evaluated_with_numpy():
     pos, alpha, sigma = _random_particles(64, seed=9)
-    u, g = _field(pos.T, pos, alpha, sigma, tsig=sigma)
-    ux, uy, uz = (np.zeros(64) for _ in range(3))
-    grad = np.zeros((9, 64))
+    rng = np.random.default_rng(3)
+    plain = rng.normal(size=(3, 20)) + np.array([[0.0], [0.0], [2.0]])
+    targets = np.concatenate([plain, pos], axis=1)
+    tsig2 = np.concatenate([np.full(20, -1.0), sigma**2])
+    u = np.zeros((3, 84))
+    g = np.zeros((9, 84))
+    particles_on_points(np.ascontiguousarray(targets), tsig2, np.ascontiguousarray(pos), np.ascontiguousarray(alpha),
+                        sigma**2, False, True, u, g)
+    u_ref, g_ref = _numpy_field(targets, tsig2, pos, alpha, sigma**2)
+    np.testing.assert_allclose(u, u_ref, rtol=1e-12, atol=1e-14 * np.max(np.abs(u_ref)))
+    np.testing.assert_allclose(g, g_ref, rtol=1e-12, atol=1e-14 * np.max(np.abs(g_ref)))
+
+
+def test_images_are_the_mirrored_sources():
+    """With ground the field is that of the particles plus the mirrored ones, (x, y, -z) with
+    strength (-a_x, -a_y, a_z): evaluated here with the closed form on both sets."""
+    pos, alpha, sigma = _random_particles(40, seed=4)
+    pts = np.random.default_rng(5).normal(size=(3, 17)) + np.array([[0.0], [0.0], [1.0]])
+    u = np.zeros((3, 17))
+    g = np.zeros((9, 17))
+    particles_on_points(np.ascontiguousarray(pts), np.full(17, -1.0), np.ascontiguousarray(pos),
+                        np.ascontiguousarray(alpha), sigma**2, True, True, u, g)
+    mpos = pos * np.array([[1.0], [1.0], [-1.0]])
+    malpha = alpha * np.array([[-1.0], [-1.0], [1.0]])
+    u_ref, g_ref = _numpy_field(pts, np.full(17, -1.0), np.concatenate([pos, mpos], axis=1),
+                                np.concatenate([alpha, malpha], axis=1), np.concatenate([sigma, sigma]) ** 2)
+    np.testing.assert_allclose(u, u_ref, rtol=1e-12, atol=1e-14 * np.max(np.abs(u_ref)))
+    np.testing.assert_allclose(g, g_ref, rtol=1e-12, atol=1e-14 * np.max(np.abs(g_ref)))
+
+
+def test_gradient_only_sources_add_no_velocity():
+    pos, alpha, sigma = _random_particles(30, seed=6)
+    u_all = np.zeros((3, 30))
+    g_all = np.zeros((9, 30))
+    particles_on_targets(np.ascontiguousarray(pos), sigma**2, np.ascontiguousarray(pos), np.ascontiguousarray(alpha),
+                         sigma**2, 12, 0, u_all, g_all)
+    u_vel = np.zeros((3, 30))
+    g_vel = np.zeros((9, 30))
+    particles_on_targets(np.ascontiguousarray(pos), sigma**2, np.ascontiguousarray(pos[:, :12]),
+                         np.ascontiguousarray(alpha[:, :12]), sigma[:12] ** 2, 12, 0, u_vel, g_vel)
+    np.testing.assert_array_equal(u_all, u_vel)
+    _, g_ref = _numpy_field(pos, sigma**2, pos, alpha, sigma**2)
+    np.testing.assert_allclose(g_all, g_ref, rtol=1e-12, atol=1e-14 * np.max(np.abs(g_ref)))
+
+
+def test_each_target_gets_the_same_bits_whatever_its_block_thread_or_lane(monkeypatch):
+    """A target's sum runs over the sources in order, so computing it alone, in another
+    position, on one thread or on several gives the same bits."""
+    n = 251  # not a multiple of the block or of any vector width
+    pos, alpha, sigma = _random_particles(n, seed=12)
+    pos, alpha = np.ascontiguousarray(pos), np.ascontiguousarray(alpha)
     s2 = sigma**2
-    plain_soa_velocity_gradient(pos[0].copy(), pos[1].copy(), pos[2].copy(), s2, pos[0].copy(), pos[1].copy(),
-                                pos[2].copy(), alpha[0].copy(), alpha[1].copy(), alpha[2].copy(), s2, ux, uy, uz, grad)
-    np.testing.assert_allclose(u, np.stack([ux, uy, uz]), rtol=1e-10, atol=1e-14)
-    np.testing.assert_allclose(g, grad, rtol=1e-10, atol=1e-13)
+
+    def field(tpos, ts2, threads):
+        monkeypatch.setenv("NUMBA_NUM_THREADS", str(threads))
+        u = np.zeros((3, tpos.shape[1]))
+        g = np.zeros((9, tpos.shape[1]))
+        particles_on_targets(np.ascontiguousarray(tpos), ts2, pos, alpha, s2, n, 0, u, g)
+        return u, g
+
+    u, g = field(pos, s2, 1)
+    assert n * n > 50_000  # large enough to be split among threads
+    for threads in (2, 3):
+        ut, gt = field(pos, s2, threads)
+        np.testing.assert_array_equal(ut, u)
+        np.testing.assert_array_equal(gt, g)
+    perm = np.random.default_rng(0).permutation(n)
+    up, gp = field(pos[:, perm], s2[perm], 2)
+    np.testing.assert_array_equal(up, u[:, perm])
+    np.testing.assert_array_equal(gp, g[:, perm])
+    for i in (0, 7, 8, 250):
+        u1, g1 = field(pos[:, i:i + 1], s2[i:i + 1], 1)
+        np.testing.assert_array_equal(u1[:, 0], u[:, i])
+        np.testing.assert_array_equal(g1[:, 0], g[:, i])

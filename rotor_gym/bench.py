@@ -65,8 +65,28 @@ def _time(fn, repeats):
     return statistics.median(times)
 
 
+def _reference_module():
+    """benchmarks/reference_kernels.py of the source checkout, or None when rotor_gym is
+    installed without it (imported by name, so that numba can cache its kernels)."""
+    import importlib
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[1] / "benchmarks"
+    if not (folder / "reference_kernels.py").is_file():
+        return None
+    sys.path.insert(0, str(folder))
+    try:
+        return importlib.import_module("reference_kernels")
+    finally:
+        sys.path.remove(str(folder))
+
+
 def kernel_throughput(n: int, repeats: int = 5) -> dict:
-    from .kernels.particles import particles_on_points, plain_soa_velocity_gradient
+    """Velocity+gradient interactions/s of the production particle kernel and of the plain
+    reference loops in benchmarks/reference_kernels.py, same inputs, same process, on all
+    threads (median of repeats). Both references use numba's parallel prange."""
+    from .kernels._jit import n_threads
+    from .kernels.particles import particles_on_targets
 
     rng = np.random.default_rng(0)
     pos = np.ascontiguousarray(rng.normal(size=(3, n)))
@@ -74,26 +94,63 @@ def kernel_throughput(n: int, repeats: int = 5) -> dict:
     s2 = rng.uniform(0.01, 0.1, n)
     u = np.zeros((3, n))
     g = np.zeros((9, n))
-    comp = [pos[0].copy(), pos[1].copy(), pos[2].copy()]
-    acomp = [alpha[0].copy(), alpha[1].copy(), alpha[2].copy()]
-    ux, uy, uz = np.zeros(n), np.zeros(n), np.zeros(n)
 
     def prod():
-        particles_on_points(pos, s2, pos, alpha, s2, False, True, u, g)
-
-    def plain():
-        plain_soa_velocity_gradient(*comp, s2, *comp, *acomp, s2, ux, uy, uz, g)
+        particles_on_targets(pos, s2, pos, alpha, s2, n, 0, u, g)
 
     prod()
-    plain()
     t_prod = _time(prod, repeats)
-    t_plain = _time(plain, repeats)
-    return {
-        "n_particles": n,
-        "production_interactions_per_s": n * n / t_prod,
-        "plain_soa_interactions_per_s": n * n / t_plain,
-        "ratio_production_over_plain": t_plain / t_prod,
-    }
+    out = {"n_particles": n, "threads": n_threads(), "production_interactions_per_s": n * n / t_prod}
+    ref = _reference_module()
+    if ref is None:
+        out["reference"] = "skipped: benchmarks/reference_kernels.py not found (run from a source checkout)"
+        return out
+    comp = [np.ascontiguousarray(c) for c in (*pos, *alpha)]
+    ur = np.zeros((3, n))
+    gr = np.zeros((9, n))
+    for name in ("reference_fastmath", "reference_same_flags"):
+        fn = getattr(ref, name)
+
+        def plain():
+            fn(*comp[:3], s2, *comp, s2, ur, gr)
+
+        plain()
+        t_ref = _time(plain, repeats)
+        out[f"{name}_interactions_per_s"] = n * n / t_ref
+        out[f"production_over_{name}"] = t_ref / t_prod
+    u[:] = 0.0  # the production kernel adds to its output; the timed calls summed repeats
+    g[:] = 0.0
+    prod()
+    out["max_relative_difference_vs_reference"] = float(max(np.max(np.abs(u - ur)) / np.max(np.abs(ur)),
+                                                            np.max(np.abs(g - gr)) / np.max(np.abs(gr))))
+    return out
+
+
+def step_profile(fidelity: str | None, steps: int = 60) -> dict:
+    """Share of a solver step spent in each phase (solver/profile.py), at a preset's
+    settings in its developed hover wake (None: the solver defaults after 4 revolutions,
+    out of ground effect), and the share inside the compiled kernels."""
+    from .geometry.presets import get_rotor
+    from .solver.settings import SolverSettings
+    from .solver.uvlm import Simulation
+
+    if fidelity is None:
+        sim = Simulation(get_rotor("caradonna-tung"), 8.0, SolverSettings())
+        sim.run(4.0)
+    else:
+        from .envs.landing import LandingConfig, hover_wake
+        from .fidelity import preset
+
+        snap = hover_wake(fidelity, LandingConfig())[0]
+        sim = Simulation(get_rotor("caradonna-tung"), 8.0, preset(fidelity), height_over_R=LandingConfig().start_height_over_R[1])
+        sim.restore(snap)
+    sim.clock.enable()
+    for _ in range(steps):
+        sim.step()
+    sim.clock.disable()
+    report = sim.clock.report()
+    report["n_particles"] = sim.n_particles
+    return report
 
 
 def compile_time_fresh() -> float:
@@ -154,7 +211,8 @@ def env_timing(quick: bool) -> dict:
     """RotorGroundEffect-v0: steps/s per fidelity after the JIT warm-up (compile time is in
     "compile"), reset time after the first reset, and steps/s with 2 SubprocVecEnv workers
     (one numba thread each)."""
-    from .envs.landing import FIDELITIES, RotorGroundEffectEnv, hover_wake
+    from .envs.landing import RotorGroundEffectEnv, hover_wake
+    from .fidelity import FIDELITIES
 
     n = 50 if quick else 400
     out = {}

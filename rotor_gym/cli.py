@@ -7,13 +7,14 @@ import json
 import sys
 
 from . import __version__
+from .fidelity import FIDELITIES as FIDELITY_NAMES
 
 
 def _settings_from_args(args):
     from .solver.settings import SolverSettings
 
     if getattr(args, "fidelity", None):
-        from .envs.landing import FIDELITIES
+        from .fidelity import FIDELITIES
 
         return FIDELITIES[args.fidelity].with_(profile_drag_cd0=args.cd0)
     kw = {"dpsi_deg": args.dpsi, "n_spanwise": args.n_spanwise, "n_chordwise": args.n_chordwise,
@@ -113,6 +114,46 @@ def cmd_bench(args):
     return 0
 
 
+def cmd_fidelity(args):
+    from .fidelity import fidelity_table, plot_fidelity
+
+    names = [n.strip() for n in args.presets.split(",") if n.strip()]
+    reference = None
+    if args.reference_json:
+        with open(args.reference_json) as f:
+            data = json.load(f)
+        reference = data.get("reference", data)
+        if "CT_oge" not in reference:
+            raise ValueError(f"reference_json={args.reference_json!r} holds no 'reference' with CT_oge")
+    table = fidelity_table(names, reference=reference, reference_revolutions=args.reference_revolutions,
+                           progress=None if args.json else (lambda msg: print(msg, file=sys.stderr)))
+    if args.plot:
+        plot_fidelity(table, args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(table, indent=1, allow_nan=False))
+        return 0
+    ref = table["reference"]
+    heights = list(ref["T_over_T_oge"])
+    head = f"{'settings':>16s} {'C_T OGE':>9s} " + " ".join(f"{'z/R ' + h:>9s}" for h in heights)
+    print(head + f" {'slope':>8s} {'sink':>8s} {'steps/s':>8s}")
+
+    def row(name, m, rate):
+        cells = " ".join(f"{m['T_over_T_oge'][h]:9.4f}" for h in heights)
+        return (f"{name:>16s} {m['CT_oge']:9.6f} {cells} {100 * m['collective_slope']:7.2f}% "
+                f"{100 * m['sink_rate_response']:7.2f}% {rate:>8s}")
+
+    for name, m in table["presets"].items():
+        print(row(name, m, f"{m['env_steps_per_s']:.0f}"))
+    print(row("solver defaults", ref, "-"))
+    print("errors against the solver defaults (C_T; increment T/T_OGE - 1 at each height; slope):")
+    for name, m in table["presets"].items():
+        e = m["error"]
+        inc = " ".join(f"{100 * e['increment'].get(h, float('nan')):+8.1f}%" for h in heights)
+        print(f"{name:>16s} {100 * e['CT_oge']:+8.1f}% {inc} {100 * e['collective_slope']:+7.1f}%")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rotor-gym", description="Free-wake vortex-lattice rotor solver (rotor_gym)")
     p.add_argument("--version", action="version", version=f"rotor_gym {__version__}")
@@ -136,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="hub height over the ground in rotor radii (omit: out of ground effect)")
     h.add_argument("--thrust-coefficient", type=float, default=None, metavar="CT_TARGET",
                    help="trim the collective to this C_T (the --collective value is the first guess)")
-    h.add_argument("--fidelity", choices=("fast", "default", "fine"), default=None,
+    h.add_argument("--fidelity", choices=tuple(FIDELITY_NAMES), default=None,
                    help="use the solver settings of this RotorGroundEffect-v0 fidelity (replaces --dpsi, --n-spanwise, --n-chordwise)")
     h.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     h.add_argument("--vtk", metavar="DIR", help="write blades.vtu and particles.vtu into DIR")
@@ -157,6 +198,17 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--plot", metavar="FILE.png", help="write the ratio beside Cheeseman-Bennett and Hayden")
     g.add_argument("--no-progress", action="store_true")
     g.set_defaults(func=cmd_ground_effect)
+
+    f = sub.add_parser("fidelity", help="each fidelity preset against the solver at its defaults: C_T, ground "
+                                        "effect, collective slope, sink-rate response, env steps/s")
+    f.add_argument("--presets", default="fast,default,fine", help="comma-separated preset names")
+    f.add_argument("--reference-revolutions", type=float, default=20.0,
+                   help="length of each solver-defaults run (mean of its last 10 revolutions)")
+    f.add_argument("--reference-json", metavar="FILE",
+                   help="take the solver-defaults reference from an earlier `rotor-gym fidelity --json`")
+    f.add_argument("--json", action="store_true", help="print one JSON object")
+    f.add_argument("--plot", metavar="FILE.png", help="error against steps/s")
+    f.set_defaults(func=cmd_fidelity)
 
     b = sub.add_parser("bench", help="kernel throughput, hover steps/s, compile time, memory")
     b.add_argument("--json", action="store_true")

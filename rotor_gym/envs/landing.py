@@ -17,21 +17,10 @@ from gymnasium import spaces
 from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.presets import get_rotor
-from ..solver.settings import SolverSettings
+from ..fidelity import FIDELITIES
 from ..solver.uvlm import Simulation
 
 G = 9.80665
-
-# Fidelity presets: the solver's settings for each. Costs and thrust errors against
-# "fine" are measured by `rotor-gym bench` and recorded in the README.
-FIDELITIES = {
-    "fast": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
-                           max_wake_age_revs=2.0, wake_fade_revs=0.5),
-    "default": SolverSettings(n_chordwise=1, n_spanwise=6, dpsi_deg=30.0, max_particles_per_ring=2,
-                              max_wake_age_revs=3.0, wake_fade_revs=0.5),
-    "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=4.0),
-}
-
 
 @dataclass(frozen=True)
 class LandingConfig:

@@ -51,6 +51,12 @@ class SolverSettings:
         ground effect the wake turns into a wall jet; beyond 3 R its particles, each a dipole
         with its image, induce a velocity at the rotor that falls as the inverse cube of the
         distance, and at z/R = 0.5 they were where strengths blew up.
+    merge_age_revs = None, merge_steps = 2
+        With a wake age in revolutions, particles older than it are merged in groups (one
+        blade, one span strip, merge_steps time steps of shedding) into one particle that
+        keeps their total strength and centre of vorticity (rotor_gym/wake/merge.py): a
+        multi-resolution wake whose far part, which sets the inflow and the wall jet, costs
+        a fraction of the near wake. Off at the defaults; the fidelity presets use it.
     max_speed_over_tip = 20
         A particle or wake node faster than this many tip speeds is taken as divergence.
     profile_drag_cd0 = 0
@@ -75,6 +81,8 @@ class SolverSettings:
     prune_radius_over_R: float = 3.0
     prune_distance_over_R: float = 12.0
     root_vortex: str = "hub"
+    merge_age_revs: float | None = None
+    merge_steps: int = 2
     max_speed_over_tip: float = 20.0
     profile_drag_cd0: float = 0.0
 
@@ -100,6 +108,9 @@ class SolverSettings:
         _checks.in_range("wake_fade_revs", self.wake_fade_revs, 0.0, 100.0)
         _checks.in_range("prune_radius_over_R", self.prune_radius_over_R, 1.0, 1000.0)
         _checks.in_range("prune_distance_over_R", self.prune_distance_over_R, 1.0, 1000.0)
+        if self.merge_age_revs is not None:
+            _checks.in_range("merge_age_revs", self.merge_age_revs, 0.0, 1000.0)
+        _checks.integer("merge_steps", self.merge_steps, 2, 1000)
         _checks.in_range("max_speed_over_tip", self.max_speed_over_tip, 1.0, 1e6)
         _checks.in_range("profile_drag_cd0", self.profile_drag_cd0, 0.0, 0.5)
 

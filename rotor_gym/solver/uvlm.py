@@ -27,9 +27,11 @@ from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.lattice import build_local_lattice
 from ..kernels.linalg import lu_factor, lu_solve
-from ..kernels.particles import particles_on_points, relax_to_vorticity, stretch_step
+from ..kernels.particles import particles_on_points, particles_on_targets, relax_to_vorticity, stretch_step, with_images
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
-from ..wake.rings import convert_row, grid_segments, ring_corners
+from ..wake.merge import merge_groups
+from ..wake.rings import convert_row, grid_circulation, grid_geometry, grid_segments, ring_corners
+from .profile import PhaseClock
 from .settings import SolverSettings
 
 COLLECTIVE_LIMIT_DEG = 30.0
@@ -148,11 +150,14 @@ class Simulation:
         self.p_blade = np.zeros(0, dtype=np.int32)
         self.p_span = np.zeros(0, dtype=np.int32)
         self.p_birth = np.zeros(0)  # fractional step at which each particle's vorticity left the blade
+        self.p_merged = np.zeros(0, dtype=bool)  # the result of merging old particles (wake/merge.py)
+        self.n_merged = 0
         self.n_pruned = 0
         self.n_ground_removed = 0
         self.max_speed_over_tip = 0.0
         self._influence_key = None
         self._influence_lu = None
+        self.clock = PhaseClock()  # wall time per phase of step(), off unless enabled
         self._check_clearance()
 
     # ------------------------------------------------------------------ helpers
@@ -267,15 +272,18 @@ class Simulation:
                 gs.append(self.closing_gamma[b])
         return np.concatenate(xs1), np.concatenate(xs2), np.concatenate(gs)
 
-    def _bound_segments(self, geo, gamma):
-        xs1, xs2, gs = [], [], []
+    def _bound_geometry(self, geo):
+        """End points (x1, x2) of the bound segments of every blade, blade by blade."""
+        parts = [grid_geometry(geo["ring_nodes"][b]) for b in range(self.nb)]
+        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+
+    def _bound_circulation(self, gamma):
+        """Net circulation of the bound segments, in the order of _bound_geometry."""
         gamma = self._gamma_ext(gamma)
-        for b in range(self.nb):
-            x1, x2, g = grid_segments(geo["ring_nodes"][b], gamma[b])
-            xs1.append(x1)
-            xs2.append(x2)
-            gs.append(g)
-        return np.concatenate(xs1), np.concatenate(xs2), np.concatenate(gs)
+        return np.concatenate([grid_circulation(gamma[b]) for b in range(self.nb)])
+
+    def _bound_segments(self, geo, gamma):
+        return self._bound_geometry(geo) + (self._bound_circulation(gamma),)
 
     def _segment_velocity(self, targets, segs, out, target_core2=None):
         if segs is None:
@@ -381,6 +389,8 @@ class Simulation:
         """Advance one time step; returns the loads at the current time."""
         s = self.settings
         n = self.step_index
+        clock = self.clock
+        clock.start()
         geo = self.blade_geometry()
         te = geo["ring_nodes"][:, -1]  # (nb, ns+1, 3)
         col = geo["collocation"].reshape(-1, 3)
@@ -391,7 +401,7 @@ class Simulation:
         # (collocation points, bound-segment midpoints, wake nodes, particles) comes from one
         # kernel call each; the bound rings' follows the solve.
         wake_segs = self._wake_segments(te)
-        x1b, x2b, _ = self._bound_segments(geo, np.zeros_like(self.gamma))
+        x1b, x2b = self._bound_geometry(geo)
         mid = 0.5 * (x1b + x2b)
         nodes = np.concatenate([te.reshape(-1, 3), self.wake_nodes.reshape(-1, 3)])
         parts = [col, mid, nodes]
@@ -406,8 +416,29 @@ class Simulation:
         if with_particles:
             tcore2[n_plain:] = 0.5 * self.p_sigma**2
         u = np.zeros_like(targets)
+        clock.mark("geometry and targets")
         self._segment_velocity(targets, wake_segs, u, tcore2)
-        self._particle_velocity(targets[:n_plain], u[:n_plain])
+        clock.mark("wake filaments on targets")
+        grad = None
+        if with_particles:
+            # one pass of the particles over every target: velocity everywhere, and at the
+            # particles the velocity gradient of particles and wake filaments (stretching)
+            s2 = self.p_sigma**2
+            spos, salpha, ssig2 = self._particle_sources()
+            n_vel = spos.shape[1]
+            if s.stretching != "none" and wake_segs is not None:
+                fpos, falpha, fs2 = self._filament_particles(wake_segs)
+                spos = np.ascontiguousarray(np.concatenate([spos, fpos], axis=1))
+                salpha = np.ascontiguousarray(np.concatenate([salpha, falpha], axis=1))
+                ssig2 = np.concatenate([ssig2, fs2])
+            tsig2 = np.concatenate([np.full(n_plain, -1.0), s2])
+            up = np.zeros((3, targets.shape[0]))
+            grad = np.zeros((9, self.n_particles))
+            particles_on_targets(np.ascontiguousarray(targets.T), tsig2, spos, salpha, ssig2, n_vel, n_plain, up, grad)
+            u += up.T
+        else:
+            self._particle_velocity(targets[:n_plain], u[:n_plain])
+        clock.mark("particles on targets (velocity, gradient)")
 
         # --- 2. solve
         rel = u[:n_col] + self.freestream - self._blade_velocity(col)
@@ -418,19 +449,31 @@ class Simulation:
             raise SolverDivergenceError(n, "bound circulation is not finite")
         self.gamma_prev = self.gamma if n > 0 else np.zeros_like(gamma)
         self.gamma = gamma
-        bound = self._bound_segments(geo, self.gamma)
+        clock.mark("influence matrix and solve")
+        bound = (x1b, x2b, self._bound_circulation(self.gamma))
         self._segment_velocity(targets[n_col:], bound, u[n_col:], tcore2[n_col:])
+        clock.mark("bound filaments on targets")
 
         # --- 3. loads
         loads = self._loads(geo, bound, u[n_col:n_col + n_mid])
+        clock.mark("loads")
 
         # --- 4. convection and stretching
-        segs = bound if wake_segs is None else tuple(np.concatenate([a, b]) for a, b in zip(wake_segs, bound))
-        self._convect(nodes, u[n_col + n_mid:n_plain], u[n_plain:], segs)
+        if grad is not None and s.stretching != "none":
+            # the bound filaments' share of the stretching gradient, now that they are known
+            fpos, falpha, fs2 = self._filament_particles(bound)
+            particles_on_targets(self.p_pos, self.p_sigma**2, fpos, falpha, fs2, 0, 0, np.zeros((3, self.n_particles)),
+                                 grad)
+        clock.mark("filaments in the stretching gradient")
+        self._convect(nodes, u[n_col + n_mid:n_plain], u[n_plain:], grad)
+        clock.mark("convection, stretching, relaxation")
 
         # --- 5. shed, convert, prune, advance
         self._shed_and_convert(n)
+        clock.mark("shedding and conversion to particles")
         self._prune()
+        clock.mark("pruning")
+        clock.steps += 1
         self.step_index += 1
         self.time_s += self.dt
         self.azimuth_rad += self.omega * self.dt
@@ -516,39 +559,45 @@ class Simulation:
             raise SolverDivergenceError(self.step_index, "loads are not finite")
         return Loads(thrust, torque, power, ct, cq, cq, r_strip.copy(), lift, cl, gamma_strip)
 
-    def _convect(self, nodes, u_nodes, u_particles, segs):
-        """Move wake nodes and particles, stretch the particles.
+    def _particle_sources(self):
+        """Particle positions, (faded) strengths and cores squared as kernel sources, with
+        their images when there is a ground."""
+        pos, alpha, s2 = self.p_pos, self._source_alpha(), self.p_sigma**2
+        if self.ground:
+            return with_images(pos, alpha, s2)
+        return pos, np.ascontiguousarray(alpha), s2
 
-        u_nodes, u_particles: velocity induced by every filament (and by the particles at
-        the nodes); the particles' own mutual velocity and gradient are added here.
+    def _filament_particles(self, segs):
+        """Filament segments as particles (one per segment, at its midpoint, strength G l,
+        core overlap x max(|l|, filament core)), with images: how filaments enter the
+        particles' stretching gradient."""
+        x1, x2, g = segs
+        keep = g != 0.0
+        l = (x2 - x1)[keep]
+        fpos = np.ascontiguousarray((0.5 * (x1 + x2))[keep].T)
+        falpha = np.ascontiguousarray((g[keep, None] * l).T)
+        fs2 = (self.settings.particle_overlap * np.maximum(np.linalg.norm(l, axis=1), self.ring_core_m)) ** 2
+        if self.ground:
+            return with_images(fpos, falpha, fs2)
+        return fpos, falpha, fs2
+
+    def _convect(self, nodes, u_nodes, u_particles, grad):
+        """Move wake nodes and particles, stretch and relax the particles.
+
+        u_nodes, u_particles: velocity induced by the whole vortex system at the wake nodes
+        and the particles; grad: (9, N) velocity gradient at the particles, or None.
         """
         s = self.settings
         nb, ns = self.nb, self.nsw
         nrows = self.wake_nodes.shape[1]
         npart = self.n_particles
-        grad = None
         if not s.free_wake:
             vn = np.broadcast_to(self.freestream, nodes.shape)
             vp = np.broadcast_to(self.freestream[:, None], (3, npart))
+            grad = None
         else:
             vn = u_nodes + self.freestream
             vp = u_particles.T + self.freestream[:, None]
-            if npart:
-                s2 = self.p_sigma**2
-                up = np.zeros((3, npart))
-                grad = np.zeros((9, npart))
-                particles_on_points(self.p_pos, s2, self.p_pos, self._source_alpha(), s2, self.ground, True, up, grad)
-                vp = vp + up
-                if s.stretching != "none":
-                    # filaments enter the stretching as one particle per segment
-                    x1, x2, g = segs
-                    keep = g != 0.0
-                    l = (x2 - x1)[keep]
-                    fpos = np.ascontiguousarray((0.5 * (x1 + x2))[keep].T)
-                    falpha = np.ascontiguousarray((g[keep, None] * l).T)
-                    fs2 = (s.particle_overlap * np.maximum(np.linalg.norm(l, axis=1), self.ring_core_m)) ** 2
-                    scratch = np.zeros((3, npart))
-                    particles_on_points(self.p_pos, s2, fpos, falpha, fs2, self.ground, True, scratch, grad)
         vmax = 0.0
         if nodes.shape[0]:
             vmax = float(np.max(np.linalg.norm(vn, axis=1)))
@@ -608,6 +657,13 @@ class Simulation:
             self.p_blade = np.concatenate([self.p_blade] + blade)
             self.p_span = np.concatenate([self.p_span] + span)
             self.p_birth = np.concatenate([self.p_birth] + born)
+            self.p_merged = np.concatenate([self.p_merged, np.zeros(sum(x.shape[0] for x in sigma), dtype=bool)])
+        if s.merge_age_revs is not None and self.omega > 0 and self.n_particles:
+            (self.p_pos, self.p_alpha, self.p_sigma, self.p_birth, self.p_blade, self.p_span, self.p_merged,
+             removed) = merge_groups(self.step_index + 1, self.steps_per_revolution, s.merge_age_revs, s.merge_steps,
+                                     self.p_pos, self.p_alpha, self.p_sigma, self.p_birth, self.p_blade, self.p_span,
+                                     self.p_merged)
+            self.n_merged += removed
 
     def _prune(self):
         s = self.settings
@@ -634,7 +690,7 @@ class Simulation:
         dropped = int(np.count_nonzero(~keep))
         if dropped:
             self.n_pruned += dropped
-            for name in ("p_sigma", "p_blade", "p_span", "p_birth"):
+            for name in ("p_sigma", "p_blade", "p_span", "p_birth", "p_merged"):
                 setattr(self, name, getattr(self, name)[keep])
             self.p_pos = np.ascontiguousarray(self.p_pos[:, keep])
             self.p_alpha = np.ascontiguousarray(self.p_alpha[:, keep])
@@ -643,7 +699,8 @@ class Simulation:
     _STATE = ("step_index", "time_s", "azimuth_rad", "collective_deg", "prev_collective_deg", "hub_z",
               "climb_velocity_m_s", "freestream", "gamma", "gamma_prev", "wake_nodes", "wake_gamma", "wake_birth",
               "closing_gamma", "last_converted_gamma", "has_converted", "p_pos", "p_alpha", "p_sigma",
-              "p_blade", "p_span", "p_birth", "n_pruned", "n_ground_removed", "max_speed_over_tip")
+              "p_blade", "p_span", "p_birth", "p_merged", "n_pruned", "n_ground_removed", "n_merged",
+              "max_speed_over_tip")
 
     def snapshot(self) -> dict:
         """A deep copy of the whole solver state (plain numpy arrays and numbers)."""

@@ -25,23 +25,30 @@ from __future__ import annotations
 import numpy as np
 
 
-def grid_segments(nodes: np.ndarray, gamma: np.ndarray):
-    """Unique segments of a ring grid: (x1 (S,3), x2 (S,3), net circulation (S,))."""
+def grid_geometry(nodes: np.ndarray):
+    """End points of the unique segments of a ring grid of nodes (n_rows+1, n_cols+1, 3):
+    (x1 (S,3), x2 (S,3)), spanwise segments first, in the order of grid_circulation."""
+    x1 = np.concatenate([nodes[:, :-1].reshape(-1, 3), nodes[:-1, :].reshape(-1, 3)])
+    x2 = np.concatenate([nodes[:, 1:].reshape(-1, 3), nodes[1:, :].reshape(-1, 3)])
+    return x1, x2
+
+
+def grid_circulation(gamma: np.ndarray) -> np.ndarray:
+    """Net circulation (S,) of the unique segments of a grid of ring circulations (n_rows, n_cols)."""
     nr, nc = gamma.shape
     g = np.zeros((nr + 2, nc + 2))
     g[1:-1, 1:-1] = gamma
     # spanwise segments on node row m, from (m,k) to (m,k+1): G[m,k] - G[m-1,k]
     span_net = g[1:, 1:-1] - g[:-1, 1:-1]  # (nr+1, nc)
-    sx1 = nodes[:, :-1].reshape(-1, 3)
-    sx2 = nodes[:, 1:].reshape(-1, 3)
     # streamwise segments on node column k, from (m,k) to (m+1,k): G[m,k-1] - G[m,k]
     stream_net = g[1:-1, :-1] - g[1:-1, 1:]  # (nr, nc+1)
-    tx1 = nodes[:-1, :].reshape(-1, 3)
-    tx2 = nodes[1:, :].reshape(-1, 3)
-    x1 = np.concatenate([sx1, tx1])
-    x2 = np.concatenate([sx2, tx2])
-    net = np.concatenate([span_net.ravel(), stream_net.ravel()])
-    return x1, x2, net
+    return np.concatenate([span_net.ravel(), stream_net.ravel()])
+
+
+def grid_segments(nodes: np.ndarray, gamma: np.ndarray):
+    """Unique segments of a ring grid: (x1 (S,3), x2 (S,3), net circulation (S,))."""
+    x1, x2 = grid_geometry(nodes)
+    return x1, x2, grid_circulation(gamma)
 
 
 def ring_corners(nodes: np.ndarray) -> np.ndarray:

@@ -1,0 +1,183 @@
+"""Fidelity presets: solver settings that trade accuracy for speed, and how far each is
+from the solver at its defaults (`rotor-gym fidelity`).
+
+The environment takes its solver settings from here (`fidelity=` in gym.make); the
+presets are solver settings, not environment options.
+"""
+
+from __future__ import annotations
+
+from . import _checks
+from .solver.settings import SolverSettings
+
+FIDELITIES = {
+    "fast": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
+                           max_wake_age_revs=2.0, wake_fade_revs=0.5),
+    "default": SolverSettings(n_chordwise=1, n_spanwise=6, dpsi_deg=30.0, max_particles_per_ring=2,
+                              max_wake_age_revs=3.0, wake_fade_revs=0.5),
+    "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=4.0),
+}
+
+
+def preset(name: str) -> SolverSettings:
+    """The solver settings of a fidelity preset."""
+    _checks.choice("fidelity", name, FIDELITIES)
+    return FIDELITIES[name]
+
+
+# --------------------------------------------------------------------------- measurement
+# What `rotor-gym fidelity` reports for a set of solver settings, each figure the mean
+# over the last `average_revs` revolutions of a run long enough for the wake to develop.
+HEIGHTS_OVER_R = (1.5, 1.0, 0.75, 0.6)
+COLLECTIVE_DEG = 8.0
+SLOPE_COLLECTIVE_DEG = 9.0
+SINK_RATE_M_S = 1.0
+
+
+def _mean_ct(settings, revolutions, average_revs, *, collective_deg=COLLECTIVE_DEG, height_over_R=None,
+             climb_velocity_m_s=0.0, rotor="caradonna-tung"):
+    import numpy as np
+
+    from .geometry.presets import get_rotor
+    from .solver.uvlm import Simulation
+
+    sim = Simulation(get_rotor(rotor), collective_deg, settings, height_over_R=height_over_R,
+                     climb_velocity_m_s=climb_velocity_m_s)
+    result = sim.run(revolutions)
+    n_rev = sim.steps_per_revolution
+    ct = np.asarray(result.CT_history)
+    k = int(round(average_revs)) * n_rev
+    revs = ct[-k:].reshape(-1, n_rev).mean(axis=1)
+    return {"CT": float(revs.mean()), "revolution_scatter": float((revs.max() - revs.min()) / revs.mean()),
+            "wall_time_s": result.wall_time_s, "n_particles": result.n_particles}
+
+
+def developed_revolutions(settings) -> tuple[float, float]:
+    """(run length, revolutions averaged) for a preset: the ramp, the whole wake age, and
+    four revolutions of which the last four are averaged (coarse presets scatter by a few
+    per cent from one revolution to the next)."""
+    age = settings.max_wake_age_revs if settings.max_wake_age_revs is not None else 8.0
+    return 1.0 + age + 4.0, 4.0
+
+
+def measure(settings, *, revolutions: float | None = None, average_revs: float | None = None,
+            heights=HEIGHTS_OVER_R, rotor: str = "caradonna-tung") -> dict:
+    """C_T out of ground effect, T/T_OGE at each height, the collective slope
+    C_T(9 deg)/C_T(8 deg) - 1 and the sink-rate response C_T(descending 1 m/s)/C_T - 1,
+    all at fixed collective (8 deg) and each a mean over the last average_revs revolutions."""
+    if revolutions is None or average_revs is None:
+        r, a = developed_revolutions(settings)
+        revolutions = r if revolutions is None else revolutions
+        average_revs = a if average_revs is None else average_revs
+    oge = _mean_ct(settings, revolutions, average_revs, rotor=rotor)
+    out = {"revolutions": revolutions, "average_revs": average_revs, "CT_oge": oge["CT"],
+           "CT_oge_revolution_scatter": oge["revolution_scatter"], "n_particles_oge": oge["n_particles"],
+           "T_over_T_oge": {}, "wall_time_s": oge["wall_time_s"]}
+    for h in heights:
+        r = _mean_ct(settings, revolutions, average_revs, height_over_R=float(h), rotor=rotor)
+        out["T_over_T_oge"][f"{float(h):g}"] = r["CT"] / oge["CT"]
+        out["wall_time_s"] += r["wall_time_s"]
+    slope = _mean_ct(settings, revolutions, average_revs, collective_deg=SLOPE_COLLECTIVE_DEG, rotor=rotor)
+    sink = _mean_ct(settings, revolutions, average_revs, climb_velocity_m_s=-SINK_RATE_M_S, rotor=rotor)
+    out["collective_slope"] = slope["CT"] / oge["CT"] - 1.0
+    out["sink_rate_response"] = sink["CT"] / oge["CT"] - 1.0
+    out["wall_time_s"] += slope["wall_time_s"] + sink["wall_time_s"]
+    return out
+
+
+def env_steps_per_s(fidelity: str, steps: int = 400, seed: int = 0) -> float:
+    """RotorGroundEffect-v0 steps/s at a preset, random actions, median of five blocks."""
+    import statistics
+    import time
+
+    from .envs.landing import RotorGroundEffectEnv
+
+    env = RotorGroundEffectEnv(fidelity=fidelity)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    for _ in range(10):
+        env.step(env.action_space.sample())
+    rates = []
+    for block in range(5):
+        t0 = time.perf_counter()
+        for _ in range(steps // 5):
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            if terminated or truncated:
+                env.reset(seed=seed + block + 1)
+        rates.append((steps // 5) / (time.perf_counter() - t0))
+    env.close()
+    return statistics.median(rates)
+
+
+def compare(measured: dict, reference: dict) -> dict:
+    """Relative errors of a preset's figures against the reference's."""
+    err = {"CT_oge": measured["CT_oge"] / reference["CT_oge"] - 1.0, "increment": {}}
+    for h, ratio in measured["T_over_T_oge"].items():
+        ref = reference["T_over_T_oge"].get(h)
+        if ref is not None and ref != 1.0:
+            err["increment"][h] = (ratio - 1.0) / (ref - 1.0) - 1.0
+    err["collective_slope"] = measured["collective_slope"] / reference["collective_slope"] - 1.0
+    err["sink_rate_response"] = measured["sink_rate_response"] / reference["sink_rate_response"] - 1.0
+    return err
+
+
+def fidelity_table(names=None, *, reference: dict | None = None, reference_revolutions: float = 20.0,
+                   reference_average_revs: float = 10.0, env_steps: int = 400, progress=None) -> dict:
+    """Every preset's figures against the solver at its defaults (computed here unless
+    `reference` is given, e.g. from an earlier --json), with env steps/s."""
+    import datetime
+
+    from .bench import machine
+
+    names = list(FIDELITIES) if names is None else list(names)
+    for n in names:
+        _checks.choice("fidelity", n, FIDELITIES)
+    say = progress or (lambda msg: None)
+    if reference is None:
+        say(f"reference: solver defaults, {reference_revolutions:g} revolutions per run")
+        reference = measure(SolverSettings(), revolutions=reference_revolutions, average_revs=reference_average_revs)
+    rows = {}
+    for n in names:
+        say(f"preset {n}")
+        m = measure(FIDELITIES[n])
+        m["env_steps_per_s"] = env_steps_per_s(n, env_steps)
+        m["error"] = compare(m, reference)
+        m["settings"] = {k: v for k, v in vars(FIDELITIES[n]).items()}
+        rows[n] = m
+    return {"machine": machine(), "date": datetime.date.today().isoformat(), "reference": reference, "presets": rows}
+
+
+def plot_fidelity(table: dict, path) -> None:
+    """Error against env steps/s, one point per preset (PNG, written atomically)."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # only in this plotting helper, which always writes a file
+    import matplotlib.pyplot as plt
+
+    from .io.files import atomic_path
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    names = list(table["presets"])
+    rate = [table["presets"][n]["env_steps_per_s"] for n in names]
+    series = [("C_T out of ground effect", lambda e: e["CT_oge"])]
+    for h in table["reference"]["T_over_T_oge"]:
+        series.append((f"increment at z/R {h}", lambda e, h=h: e["increment"].get(h, float("nan"))))
+    series.append(("collective slope", lambda e: e["collective_slope"]))
+    for label, get in series:
+        ax.plot(rate, [100 * abs(get(table["presets"][n]["error"])) for n in names], "o", label=label)
+    for n, x in zip(names, rate):
+        ax.annotate(n, (x, 0), textcoords="offset points", xytext=(0, -14), ha="center")
+    ax.axvline(250, color="0.6", lw=0.8, ls="--")
+    ax.text(250, ax.get_ylim()[1] * 0.95, " real time", color="0.4", va="top")
+    ax.set_xscale("log")
+    ax.set_xlabel("RotorGroundEffect-v0 steps/s")
+    ax.set_ylabel("|error| against the solver defaults (%)")
+    ax.set_title("fidelity presets: error against speed")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    try:
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=120)
+    finally:
+        plt.close(fig)

@@ -1,0 +1,82 @@
+"""Multi-resolution wake: old particles merged into fewer, larger ones.
+
+The wake's far part sets the inflow through the disk (its induced velocity at the rotor)
+and, in ground effect, the wall jet; it does not need the resolution of the near wake,
+whose tip vortex passes the next blade. Particles whose age passes `merge_age_revs`
+are merged in groups: those of one blade and one span strip that left the trailing edge
+within the same `merge_steps` time steps (a piece of the wake of length ~ merge_steps
+azimuth steps along the stream and one strip across it). A group of particles i becomes
+one particle with
+
+    alpha     = sum_i alpha_i                               (total vorticity: exact)
+    x         = sum_i w_i x_i,  w_i = |alpha_i| / sum |alpha|  (centre of vorticity)
+    sigma^2   = sum_i w_i (sigma_i^2 + |x_i - x|^2)          (second moment of the group)
+
+so the total strength and the |alpha|-weighted first moment are conserved, and the core
+grows to cover the group's extent, which keeps the overlap of neighbouring merged
+particles (their spacing is about the group's length). The birth time is the weighted
+mean birth, which the fading over the last revolution of wake age uses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def merge_groups(step_index: int, steps_per_rev: int, merge_age_revs: float, merge_steps: int, pos, alpha, sigma,
+                 birth, blade, span, merged):
+    """Merge the groups that have just become old enough.
+
+    pos, alpha: (3, N); sigma, birth: (N,); blade, span: (N,) ints; merged: (N,) bool,
+    True for particles that are already the result of a merge (they stay as they are).
+    Returns the new (pos, alpha, sigma, birth, blade, span, merged) and the number of
+    particles removed by merging. Particles keep their order, merged ones take the place
+    of their group's first member, so the result is deterministic.
+    """
+    n = sigma.shape[0]
+    if n == 0:
+        return pos, alpha, sigma, birth, blade, span, merged, 0
+    group = np.floor(birth / merge_steps).astype(np.int64)
+    # a group is complete once its last possible member has left the trailing edge;
+    # it is merged when that member is merge_age_revs old
+    ready = (~merged) & (step_index - (group + 1) * merge_steps >= merge_age_revs * steps_per_rev)
+    if np.count_nonzero(ready) < 2:
+        return pos, alpha, sigma, birth, blade, span, merged, 0
+    idx = np.nonzero(ready)[0]
+    key = np.stack([group[idx], blade[idx].astype(np.int64), span[idx].astype(np.int64)], axis=1)
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    ng = first.shape[0]
+    if ng == idx.shape[0]:
+        return pos, alpha, sigma, birth, blade, span, merged, 0
+    a = alpha[:, idx]
+    w = np.linalg.norm(a, axis=0)
+    wsum = np.bincount(inverse, weights=w, minlength=ng)
+    # a group whose strengths are all zero is weighted equally
+    wsafe = np.where(wsum[inverse] > 0.0, w / np.where(wsum[inverse] > 0.0, wsum[inverse], 1.0),
+                     1.0 / np.bincount(inverse, minlength=ng)[inverse])
+    new_alpha = np.stack([np.bincount(inverse, weights=a[c], minlength=ng) for c in range(3)])
+    x = pos[:, idx]
+    centre = np.stack([np.bincount(inverse, weights=wsafe * x[c], minlength=ng) for c in range(3)])
+    d2 = np.sum((x - centre[:, inverse]) ** 2, axis=0)
+    new_sigma = np.sqrt(np.bincount(inverse, weights=wsafe * (sigma[idx] ** 2 + d2), minlength=ng))
+    new_birth = np.bincount(inverse, weights=wsafe * birth[idx], minlength=ng)
+
+    # the merged particle takes the slot of its group's first member; the others go
+    slot = idx[first]
+    keep = np.ones(n, dtype=bool)
+    keep[idx] = False
+    keep[slot] = True
+    pos = pos.copy()
+    alpha = alpha.copy()
+    sigma = sigma.copy()
+    birth = birth.copy()
+    merged = merged.copy()
+    pos[:, slot] = centre
+    alpha[:, slot] = new_alpha
+    sigma[slot] = new_sigma
+    birth[slot] = new_birth
+    merged[slot] = True
+    removed = n - int(np.count_nonzero(keep))
+    return (np.ascontiguousarray(pos[:, keep]), np.ascontiguousarray(alpha[:, keep]), sigma[keep], birth[keep],
+            blade[keep], span[keep], merged[keep], removed)

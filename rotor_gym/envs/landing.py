@@ -270,11 +270,7 @@ class RotorGroundEffectEnv(gym.Env):
             self.sim = Simulation(self.rotor, c.hover_collective_deg, FIDELITIES[self.fidelity], height_over_R=h_ref)
         self.sim.restore(snap)
         # move the developed wake with the rotor to the drawn height
-        dz = (h0 - h_ref) * self.R
-        self.sim.hub_z += dz
-        self.sim.p_pos = np.ascontiguousarray(self.sim.p_pos + np.array([[0.0], [0.0], [dz]]))
-        self.sim.wake_nodes = self.sim.wake_nodes + np.array([0.0, 0.0, dz])
-        self.sim._influence_key = None
+        self.sim.translate((h0 - h_ref) * self.R, with_wake=True)
         self.collective = c.hover_collective_deg
         self.h_over_R = h0
         self.thrust = weight
@@ -314,7 +310,8 @@ class RotorGroundEffectEnv(gym.Env):
         # semi-implicit Euler on m h'' = T - m g; the solver moved the hub with the old speed
         if failure is None:
             self.vz += (thrust / self.mass - G) * dt
-            sim.hub_z += (self.vz - vz_before) * dt  # the hub moves with the updated speed
+            # the solver moved the hub with the old speed; it moves with the updated one
+            sim.translate((self.vz - vz_before) * dt, with_wake=False)
             self.h_over_R = sim.hub_z / self.R
         self.thrust, self.torque = thrust, torque
         self.steps += 1

@@ -357,6 +357,28 @@ class Simulation:
         _checks.in_range("height_over_R", height_over_R, 0.0, 1000.0, lo_open=True)
         self.hub_z = float(height_over_R) * self.R
 
+    def translate(self, dz_m: float, *, with_wake: bool = True):
+        """Move the hub up by dz_m (metres, may be negative).
+
+        with_wake=True moves the whole free wake with it (a rigid shift of the vortex
+        system, e.g. to place a developed hover wake at another height) and, in ground
+        runs, refuses a move that puts the blades at or below the ground. with_wake=False
+        moves the hub alone, as step() does with the climb velocity (the environment's
+        correction of the hub's motion within a step); it is not checked against the ground.
+        """
+        dz = _checks.finite("dz_m", dz_m)
+        old_z = self.hub_z
+        self.hub_z = old_z + dz
+        if not with_wake:
+            return
+        try:
+            self._check_clearance()
+        except ValueError:
+            self.hub_z = old_z
+            raise
+        self.p_pos = np.ascontiguousarray(self.p_pos + np.array([[0.0], [0.0], [dz]]))
+        self.wake_nodes = self.wake_nodes + np.array([0.0, 0.0, dz])
+
     def _influence(self, geo):
         key = (round(self.collective_deg, 12), round(self.hub_z, 12) if self.ground else None)
         if key != self._influence_key:

@@ -63,3 +63,20 @@ def test_snapshot_restore_and_pickle_reproduce_the_trajectory_exactly():
     sim.restore(state)
     c = [sim.step().thrust_n for _ in range(5)]
     assert a == b == c
+
+
+def test_translate_moves_hub_and_wake_rigidly_and_refuses_the_ground():
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP, height_over_R=2.0)
+    for _ in range(8):
+        sim.step()
+    before = sim.snapshot()
+    sim.translate(0.25)
+    assert sim.hub_z == pytest.approx(before["hub_z"] + 0.25)
+    np.testing.assert_allclose(sim.p_pos[2], before["p_pos"][2] + 0.25)
+    np.testing.assert_allclose(sim.p_pos[:2], before["p_pos"][:2])
+    np.testing.assert_allclose(sim.wake_nodes[..., 2], before["wake_nodes"][..., 2] + 0.25)
+    with pytest.raises(ValueError, match="ground"):
+        sim.translate(-2.0 * sim.R - 0.25)
+    assert sim.hub_z == pytest.approx(before["hub_z"] + 0.25)  # a refused move changes nothing
+    sim.translate(0.1, with_wake=False)
+    np.testing.assert_allclose(sim.p_pos[2], before["p_pos"][2] + 0.25)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import threading
 import time
+import types
 from concurrent.futures import ThreadPoolExecutor
 
 from numba import njit
@@ -58,6 +59,17 @@ _lock = threading.Lock()
 def kernel(fn):
     """The serial, cached, GIL-releasing compiled form of a kernel."""
     return njit(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")(fn)
+
+
+def with_constants(fn, suffix: str, **constants):
+    """A copy of fn under its own name (so numba caches it apart) that sees the given
+    module-level names with other values; numba compiles them in as constants."""
+    scope = dict(fn.__globals__, **constants)
+    clone = types.FunctionType(fn.__code__, scope, fn.__name__ + suffix, fn.__defaults__, fn.__closure__)
+    clone.__qualname__ = fn.__qualname__ + suffix
+    clone.__doc__ = fn.__doc__
+    clone.__module__ = fn.__module__
+    return clone
 
 
 def n_threads() -> int:

@@ -24,43 +24,53 @@ import math
 
 import numpy as np
 
-from ._jit import BLOCK, kernel, run_blocks
+from ._jit import BLOCK, kernel, run_blocks, with_constants
 
 INV_FOUR_PI = 1.0 / (4.0 * math.pi)
 
 
-# Targets are taken in blocks of BLOCK; for each source the block's targets are updated
+block = BLOCK  # targets per block; each compiled twin (_KERNELS) sees its own value
+# Targets are taken in blocks; for each source the block's targets are updated
 # together, so the compiler vectorises over targets, not over sources, and each target's
 # sum runs over the sources in their order (rotor_gym/kernels/_jit.py).
 
 
-@kernel
-def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, blk_lo, blk_hi):
+def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, consts, blk_lo, blk_hi):
     """Add the sources' velocity (3, M) at every target and their gradient (9, M - grad_from)
     at targets grad_from.. . Sources n_vel.. add to the gradient only.
 
     tsig2: (M,) target core squared for particle targets (mixed core (s_p^2 + s_q^2)/2),
-    or a negative value for a plain point (each source's own core). Blocks blk_lo..blk_hi.
+    or a negative value for a plain point (each source's own core). Target blocks
+    blk_lo..blk_hi. The arithmetic is in the dtype of the inputs (float64, or
+    float32 for the single-precision path); consts holds the constants (0, 1/2, 1, 5/2, 7/2, 3)
+    in that dtype, so that no literal promotes it. Outputs are float64. `block` is a
+    compile-time constant: the float32 twin is compiled with twice the float64 block.
     """
+    zero = consts[0]
+    half = consts[1]
+    one = consts[2]
+    five_halves = consts[3]
+    seven_halves = consts[4]
+    three = consts[5]
     m = tpos.shape[1]
     n = spos.shape[1]
     for blk in range(blk_lo, blk_hi):
-        i0 = blk * BLOCK
-        nb = min(BLOCK, m - i0)
-        acc = np.zeros((12, BLOCK))
-        ca = np.zeros(BLOCK)
-        cb = np.zeros(BLOCK)
-        px = np.zeros(BLOCK)
-        py = np.zeros(BLOCK)
-        pz = np.zeros(BLOCK)
+        i0 = blk * block
+        nb = min(block, m - i0)
+        acc = np.zeros((12, block), consts.dtype)
+        ca = np.zeros(block, consts.dtype)
+        cb = np.zeros(block, consts.dtype)
+        px = np.zeros(block, consts.dtype)
+        py = np.zeros(block, consts.dtype)
+        pz = np.zeros(block, consts.dtype)
         for k in range(nb):
             px[k] = tpos[0, i0 + k]
             py[k] = tpos[1, i0 + k]
             pz[k] = tpos[2, i0 + k]
             t = tsig2[i0 + k]
             # core squared seen by this target: ca * s_q^2 + cb
-            ca[k] = 0.5 if t >= 0.0 else 1.0
-            cb[k] = 0.5 * t if t >= 0.0 else 0.0
+            ca[k] = half if t >= zero else one
+            cb[k] = half * t if t >= zero else zero
         grad = i0 + nb > grad_from
         for j in range(n if grad else min(n_vel, n)):
             sx = spos[0, j]
@@ -70,7 +80,7 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
             ay = salpha[1, j]
             az = salpha[2, j]
             s2j = ssig2[j]
-            wv = 1.0 if j < n_vel else 0.0
+            wv = one if j < n_vel else zero
             if grad:
                 for k in range(nb):
                     dx = px[k] - sx
@@ -78,10 +88,10 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
                     dz = pz[k] - sz
                     r2 = dx * dx + dy * dy + dz * dz
                     s2 = ca[k] * s2j + cb[k]
-                    inv_sqrt = 1.0 / math.sqrt(r2 + s2)
+                    inv_sqrt = one / np.sqrt(r2 + s2)
                     inv = inv_sqrt * inv_sqrt
                     inv5 = inv * inv * inv_sqrt
-                    q = (r2 + 2.5 * s2) * inv5
+                    q = (r2 + five_halves * s2) * inv5
                     cx = dy * az - dz * ay
                     cy = dz * ax - dx * az
                     cz = dx * ay - dy * ax
@@ -89,7 +99,7 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
                     acc[0, k] -= qw * cx
                     acc[1, k] -= qw * cy
                     acc[2, k] -= qw * cz
-                    f = 3.0 * (r2 + 3.5 * s2) * inv5 * inv
+                    f = three * (r2 + seven_halves * s2) * inv5 * inv
                     fcx = f * cx
                     fcy = f * cy
                     fcz = f * cz
@@ -113,9 +123,9 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
                     dz = pz[k] - sz
                     r2 = dx * dx + dy * dy + dz * dz
                     s2 = ca[k] * s2j + cb[k]
-                    inv_sqrt = 1.0 / math.sqrt(r2 + s2)
+                    inv_sqrt = one / np.sqrt(r2 + s2)
                     inv = inv_sqrt * inv_sqrt
-                    q = (r2 + 2.5 * s2) * inv * inv * inv_sqrt
+                    q = (r2 + five_halves * s2) * inv * inv * inv_sqrt
                     acc[0, k] -= q * (dy * az - dz * ay)
                     acc[1, k] -= q * (dz * ax - dx * az)
                     acc[2, k] -= q * (dx * ay - dy * ax)
@@ -143,13 +153,27 @@ def with_images(pos, alpha, sig2):
             np.ascontiguousarray(np.concatenate([alpha, ialpha], axis=1)), np.concatenate([sig2, sig2]))
 
 
-def particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out):
+PRECISIONS = ("float64", "float32")
+_CONSTANTS = {p: np.array([0.0, 0.5, 1.0, 2.5, 3.5, 3.0], dtype=p) for p in PRECISIONS}
+# one compiled twin per precision, each with the block of one AVX-512 register
+_BLOCKS = {"float64": BLOCK, "float32": 2 * BLOCK}
+_KERNELS = {p: kernel(with_constants(_particles_on_targets, "_" + p, block=_BLOCKS[p])) for p in PRECISIONS}
+
+
+def particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, precision="float64"):
     """Velocity of sources 0..n_vel-1 at every target (3, M), added to u_out, and gradient
     of all sources at targets grad_from.. (9, M - grad_from), added to g_out. No images:
-    pass them as sources (with_images). The bits do not depend on the number of threads."""
+    pass them as sources (with_images). precision "float32" does the arithmetic in single
+    precision (about twice the interactions per second; outputs stay float64). The bits
+    do not depend on the number of threads."""
+    if precision not in _CONSTANTS:
+        raise ValueError(f"precision must be one of {list(PRECISIONS)}, got {precision!r}")
+    dt = np.dtype(precision)
     m = tpos.shape[1]
-    run_blocks(_particles_on_targets, m, m * spos.shape[1], tpos, np.ascontiguousarray(tsig2, dtype=np.float64), spos,
-               salpha, np.ascontiguousarray(ssig2, dtype=np.float64), int(n_vel), int(grad_from), u_out, g_out)
+    block = _BLOCKS[precision]
+    arrays = [np.ascontiguousarray(a, dtype=dt) for a in (tpos, tsig2, spos, salpha, ssig2)]
+    run_blocks(_KERNELS[precision], m, m * spos.shape[1], *arrays, int(n_vel), int(grad_from), u_out, g_out,
+               _CONSTANTS[precision], block=block)
 
 
 def particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out):

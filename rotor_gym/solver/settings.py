@@ -7,6 +7,7 @@ from dataclasses import dataclass, replace
 
 from .. import _checks
 from ..geometry.rotor import SPACINGS
+from ..kernels.particles import PRECISIONS
 from ..kernels.segments import CORE_MODELS
 
 STRETCHING = ("transposed", "classic", "none")
@@ -57,6 +58,10 @@ class SolverSettings:
         keeps their total strength and centre of vorticity (rotor_gym/wake/merge.py): a
         multi-resolution wake whose far part, which sets the inflow and the wall jet, costs
         a fraction of the near wake. Off at the defaults; the fidelity presets use it.
+    particle_precision = 'float64'
+        Arithmetic of the particle kernel, the dominant cost: 'float32' runs about twice
+        the interactions per second; the loads of one step from the same state stay within
+        1e-4 of float64 (tests/solver/test_precision.py). State and everything else stay float64.
     max_speed_over_tip = 20
         A particle or wake node faster than this many tip speeds is taken as divergence.
     profile_drag_cd0 = 0
@@ -83,6 +88,7 @@ class SolverSettings:
     root_vortex: str = "hub"
     merge_age_revs: float | None = None
     merge_steps: int = 2
+    particle_precision: str = "float64"
     max_speed_over_tip: float = 20.0
     profile_drag_cd0: float = 0.0
 
@@ -111,6 +117,7 @@ class SolverSettings:
         if self.merge_age_revs is not None:
             _checks.in_range("merge_age_revs", self.merge_age_revs, 0.0, 1000.0)
         _checks.integer("merge_steps", self.merge_steps, 2, 1000)
+        _checks.choice("particle_precision", self.particle_precision, PRECISIONS)
         _checks.in_range("max_speed_over_tip", self.max_speed_over_tip, 1.0, 1e6)
         _checks.in_range("profile_drag_cd0", self.profile_drag_cd0, 0.0, 0.5)
 

@@ -456,7 +456,8 @@ class Simulation:
             tsig2 = np.concatenate([np.full(n_plain, -1.0), s2])
             up = np.zeros((3, targets.shape[0]))
             grad = np.zeros((9, self.n_particles))
-            particles_on_targets(np.ascontiguousarray(targets.T), tsig2, spos, salpha, ssig2, n_vel, n_plain, up, grad)
+            particles_on_targets(np.ascontiguousarray(targets.T), tsig2, spos, salpha, ssig2, n_vel, n_plain, up, grad,
+                                 s.particle_precision)
             u += up.T
         else:
             self._particle_velocity(targets[:n_plain], u[:n_plain])
@@ -485,7 +486,7 @@ class Simulation:
             # the bound filaments' share of the stretching gradient, now that they are known
             fpos, falpha, fs2 = self._filament_particles(bound)
             particles_on_targets(self.p_pos, self.p_sigma**2, fpos, falpha, fs2, 0, 0, np.zeros((3, self.n_particles)),
-                                 grad)
+                                 grad, s.particle_precision)
         clock.mark("filaments in the stretching gradient")
         self._convect(nodes, u[n_col + n_mid:n_plain], u[n_plain:], grad)
         clock.mark("convection, stretching, relaxation")

@@ -120,20 +120,17 @@ def convert_row(up: np.ndarray, down: np.ndarray, gamma: np.ndarray, gamma_down,
         if total > 0.0:
             across[k] = s_right[k] / total
 
-    pos, alpha, sigma, strip, frac = [], [], [], [], []
-    for k in range(n):
-        m = n_sub[k]
-        f = (np.arange(m) + 0.5) / m  # 0 at the upstream edge, 1 at the downstream edge
-        c = across[k]
-        mid_up = (1.0 - c) * up[k] + c * up[k + 1]
-        mid_down = (1.0 - c) * down[k] + c * down[k + 1]
-        pos.append(mid_up[None] + f[:, None] * (mid_down - mid_up)[None])
-        a = np.repeat((side[k] / m)[None], m, axis=0)
-        a[0] += a_up[k]
-        a[-1] += a_down[k]
-        alpha.append(a)
-        sigma.append(np.full(m, sigma_ring[k]))
-        strip.append(np.full(m, k))
-        frac.append(f)
-    return (np.concatenate(pos), np.concatenate(alpha), np.concatenate(sigma), np.concatenate(strip),
-            np.concatenate(frac), closing)
+    # sub-particle j of strip k sits at fraction f = (j + 1/2)/m_k from the upstream edge;
+    # the first takes the upstream edge's share, the last the downstream edge's
+    strip = np.repeat(np.arange(n), n_sub)
+    first = np.cumsum(n_sub) - n_sub
+    m = n_sub[strip]
+    frac = (np.arange(strip.shape[0]) - first[strip] + 0.5) / m
+    c = across[strip][:, None]
+    mid_up = (1.0 - c) * up[strip] + c * up[strip + 1]
+    mid_down = (1.0 - c) * down[strip] + c * down[strip + 1]
+    pos = mid_up + frac[:, None] * (mid_down - mid_up)
+    alpha = side[strip] / m[:, None]
+    alpha[first] += a_up
+    alpha[first + n_sub - 1] += a_down
+    return pos, alpha, sigma_ring[strip], strip, frac, closing

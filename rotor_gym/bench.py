@@ -1,8 +1,11 @@
 """What `rotor-gym bench` measures (see README, "Performance").
 
 - kernel: vortex-particle velocity+gradient interactions per second of the production
-  kernel beside a plain structure-of-arrays numba loop doing the same arithmetic, on the
-  same inputs in the same process (median of repeats; the ratio is what we track);
+  kernel beside the plain reference loops of benchmarks/reference_kernels.py (the same
+  arithmetic with scalar accumulators, compiled with the production flags and with full
+  fast-math), same inputs, same process, median of repeats;
+- step_profile: share of a solver step in each phase (solver/profile.py) per preset and
+  at the solver defaults, and the share inside compiled kernels;
 - compile: JIT compile time of every kernel in a fresh process with an empty cache, and
   the first-call time here (cache load), both apart from the step timings;
 - hover: steps per second and wall time of the Caradonna-Tung hover at the defaults;
@@ -276,6 +279,10 @@ def run_benchmarks(quick: bool = False, revolutions: float = 10.0) -> dict:
                          "fresh_compile_s": compile_time_fresh() if not quick else None}
     report["kernel"] = kernel_throughput(1000 if quick else 8000, repeats=3 if quick else 7)
     report["hover"] = hover_timing(1.0 if quick else revolutions, quick)
+    report["step_profile"] = {name: step_profile(name, steps=20 if quick else 60)
+                              for name in (("fast",) if quick else ("fast", "default", "fine"))}
+    if not quick:
+        report["step_profile"]["solver defaults"] = step_profile(None)
     report["ground_effect_cost"] = ground_cost_ratio(quick)
     report["env"] = env_timing(quick)
     report["memory"] = {"peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}

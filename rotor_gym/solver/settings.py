@@ -10,6 +10,7 @@ from ..geometry.rotor import SPACINGS
 from ..kernels.particles import PRECISIONS
 from ..kernels.segments import CORE_MODELS
 
+COLLECTIVE_LIMIT_DEG = 30.0  # |collective| allowed anywhere in the solver
 STRETCHING = ("transposed", "classic", "none")
 ROOT_VORTEX = ("hub", "free")
 

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from .. import _checks
-from .uvlm import COLLECTIVE_LIMIT_DEG
+from .settings import COLLECTIVE_LIMIT_DEG
 
 
 def bemt_collective_deg(ct: float, solidity: float, climb_ratio: float = 0.0) -> float:

@@ -27,14 +27,14 @@ from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.lattice import build_local_lattice
 from ..kernels.linalg import lu_factor, lu_solve
-from ..kernels.particles import particles_on_points, particles_on_targets, relax_to_vorticity, stretch_step, with_images
+from ..kernels.particles import particles_on_points, particles_on_targets, with_images
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
+from ..wake.dynamics import fade_weights, prune_mask, stretch_and_relax
 from ..wake.merge import merge_groups
 from ..wake.rings import convert_row, grid_circulation, grid_geometry, grid_segments, ring_corners
 from .profile import PhaseClock
-from .settings import SolverSettings
-
-COLLECTIVE_LIMIT_DEG = 30.0
+from .result import run_simulation
+from .settings import COLLECTIVE_LIMIT_DEG, SolverSettings
 
 
 def _rotz(psi: float) -> np.ndarray:
@@ -300,17 +300,13 @@ class Simulation:
                            target_core2)
 
     def _source_alpha(self) -> np.ndarray:
-        """Particle strengths as sources: faded linearly to zero over the last `wake_fade_revs`
-        before the maximum wake age, so that pruning old wake never jolts the loads."""
+        """Particle strengths as sources, faded over the last `wake_fade_revs` of wake age."""
         s = self.settings
-        if s.max_wake_age_revs is None or self.omega <= 0 or s.wake_fade_revs <= 0:
+        if s.max_wake_age_revs is None or self.omega <= 0:
             return self.p_alpha
         n_rev = self.steps_per_revolution
-        age = self.step_index - self.p_birth
-        w = np.clip((s.max_wake_age_revs * n_rev - age) / (s.wake_fade_revs * n_rev), 0.0, 1.0)
-        if np.all(w == 1.0):
-            return self.p_alpha
-        return np.ascontiguousarray(self.p_alpha * w)
+        w = fade_weights(self.step_index - self.p_birth, s.max_wake_age_revs * n_rev, s.wake_fade_revs * n_rev)
+        return self.p_alpha if w is None else np.ascontiguousarray(self.p_alpha * w)
 
     def _particle_velocity(self, targets, out):
         if self.n_particles == 0 or targets.shape[0] == 0:
@@ -636,12 +632,11 @@ class Simulation:
         self.wake_nodes = new_nodes[nb * (ns + 1):].reshape(nb, nrows, ns + 1, 3)
         if npart:
             self.p_pos = np.ascontiguousarray(self.p_pos + self.dt * vp)
-            if grad is not None and s.stretching != "none":
-                self.p_alpha = stretch_step(self.p_alpha, grad, self.dt, s.stretching)
-            if grad is not None and s.relaxation > 0.0:
-                self.p_alpha = np.ascontiguousarray(relax_to_vorticity(self.p_alpha, grad, s.relaxation))
-            if not (np.all(np.isfinite(self.p_pos)) and np.all(np.isfinite(self.p_alpha))):
+            if not np.all(np.isfinite(self.p_pos)):
                 raise SolverDivergenceError(self.step_index, "particle state is not finite")
+            if grad is not None:
+                self.p_alpha = stretch_and_relax(self.p_alpha, grad, self.dt, s.stretching, s.relaxation,
+                                                 self.step_index)
 
     def _shed_and_convert(self, n):
         s = self.settings
@@ -692,24 +687,14 @@ class Simulation:
         s = self.settings
         if self.n_particles == 0:
             return
-        keep = np.ones(self.n_particles, dtype=bool)
-        if s.max_wake_age_revs is not None and self.omega > 0:
-            max_steps = s.max_wake_age_revs * self.steps_per_revolution
-            keep &= (self.step_index - self.p_birth) <= max_steps
-        if self.omega > 0:
-            # the bounding box is about the shaft; a fixed wing's wake leaves along the stream
-            rad = np.hypot(self.p_pos[0], self.p_pos[1])
-            keep &= rad <= s.prune_radius_over_R * self.R
-            keep &= np.abs(self.p_pos[2] - self.hub_z) <= s.prune_distance_over_R * self.R
-        if self.ground:
-            # Particles pushed through the ground by time-stepping error are removed: their
-            # images would otherwise sit above the plane with the opposite sign. So are those
-            # closer to the ground than half their core: with its image such a particle is a
-            # dipole of moment 2 z alpha that the overlapping cores cannot resolve, and its
-            # strength was seen to grow without bound there (10 revolutions at z/R = 0.5).
-            below = self.p_pos[2] <= 0.5 * self.p_sigma
-            self.n_ground_removed += int(np.count_nonzero(below & keep))
-            keep &= ~below
+        rotor = self.omega > 0  # a rotor's bounding box is about the shaft; a wing's wake leaves along the stream
+        keep, below = prune_mask(
+            self.p_pos, self.p_sigma, self.step_index - self.p_birth,
+            max_age_steps=(s.max_wake_age_revs * self.steps_per_revolution
+                           if s.max_wake_age_revs is not None and rotor else None),
+            max_radius=s.prune_radius_over_R * self.R if rotor else None, hub_z=self.hub_z,
+            max_distance=s.prune_distance_over_R * self.R if rotor else None, ground=self.ground)
+        self.n_ground_removed += int(np.count_nonzero(below))
         dropped = int(np.count_nonzero(~keep))
         if dropped:
             self.n_pruned += dropped
@@ -756,7 +741,5 @@ class Simulation:
         the result's collective_deg is the trimmed one and trim_converged says whether the
         mean C_T of the last revolution is within 1 % of the target.
         """
-        from .result import run_simulation
-
         return run_simulation(self, revolutions, ramp_revolutions=ramp_revolutions, progress=progress,
                               callback=callback, thrust_coefficient=thrust_coefficient)

@@ -1,0 +1,60 @@
+"""Wake dynamics on plain arrays: fading with age, pruning, stretching and relaxation.
+
+The solver's step (solver/uvlm.py) calls these with its state; each takes arrays and
+numbers and returns new arrays, so they can be tested and reused apart from the step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import SolverDivergenceError
+from ..kernels.particles import relax_to_vorticity, stretch_step
+
+
+def fade_weights(age_steps: np.ndarray, max_age_steps: float, fade_steps: float):
+    """Weights in [0, 1] of each particle as a source: 1 until fade_steps before the
+    maximum wake age, then falling linearly to 0 at it, so that pruning old wake never
+    jolts the loads. None when every weight is 1."""
+    if fade_steps <= 0:
+        return None
+    w = np.clip((max_age_steps - age_steps) / fade_steps, 0.0, 1.0)
+    return None if np.all(w == 1.0) else w
+
+
+def prune_mask(pos, sigma, age_steps, *, max_age_steps=None, max_radius=None, hub_z=0.0, max_distance=None,
+               ground=False):
+    """(keep, below_ground) masks: the particles that stay, and those removed at the ground
+    that no other rule removed.
+
+    A particle goes when it is older than max_age_steps, farther than max_radius from the
+    shaft (the z axis) or than max_distance from the rotor plane z = hub_z, or, with a
+    ground, closer to it than half its core: with its image such a particle is a dipole of
+    moment 2 z alpha that the overlapping cores cannot resolve (its strength was seen to
+    grow without bound at z/R = 0.5), and one pushed through the ground by time-stepping
+    error would have its image above the plane with the opposite sign.
+    """
+    keep = np.ones(sigma.shape[0], dtype=bool)
+    if max_age_steps is not None:
+        keep &= age_steps <= max_age_steps
+    if max_radius is not None:
+        keep &= np.hypot(pos[0], pos[1]) <= max_radius
+    if max_distance is not None:
+        keep &= np.abs(pos[2] - hub_z) <= max_distance
+    below = np.zeros_like(keep)
+    if ground:
+        below = (pos[2] <= 0.5 * sigma) & keep  # counted apart: those no other rule removed
+        keep &= ~below
+    return keep, below
+
+
+def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_index: int):
+    """Strengths after one step of vortex stretching (Cayley map of the frozen gradient,
+    kernels/particles.stretch_step) and Pedrizzetti relaxation towards the local vorticity."""
+    if scheme != "none":
+        alpha = stretch_step(alpha, grad, dt, scheme)
+    if relaxation > 0.0:
+        alpha = np.ascontiguousarray(relax_to_vorticity(alpha, grad, relaxation))
+    if not np.all(np.isfinite(alpha)):
+        raise SolverDivergenceError(step_index, "particle state is not finite")
+    return alpha

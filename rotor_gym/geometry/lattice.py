@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 from .. import _checks
@@ -89,3 +91,9 @@ def build_local_lattice(surface, n_chordwise: int, n_spanwise: int, spacing: str
         strip_width_m=np.diff(r_nodes),
         strip_chord_m=surface.chord_at_m(r_mid),
     )
+
+
+def rotation_z(psi: float) -> np.ndarray:
+    """Rotation matrix by psi (rad) about the z axis (the shaft)."""
+    c, s = math.cos(psi), math.sin(psi)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

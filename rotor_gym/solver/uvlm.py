@@ -19,43 +19,22 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from .. import _checks
 from ..errors import SolverDivergenceError
-from ..geometry.lattice import build_local_lattice
+from ..geometry.lattice import build_local_lattice, rotation_z
 from ..kernels.linalg import lu_factor, lu_solve
 from ..kernels.particles import particles_on_points, particles_on_targets, with_images
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
 from ..wake.dynamics import fade_weights, prune_mask, stretch_and_relax
 from ..wake.merge import merge_groups
 from ..wake.rings import convert_row, grid_circulation, grid_geometry, grid_segments, ring_corners
+from .loads import Loads, blade_loads
 from .profile import PhaseClock
 from .result import run_simulation
 from .settings import COLLECTIVE_LIMIT_DEG, SolverSettings
-
-
-def _rotz(psi: float) -> np.ndarray:
-    c, s = math.cos(psi), math.sin(psi)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-@dataclass
-class Loads:
-    """Loads at one time step (SI units, rotorcraft convention)."""
-
-    thrust_n: float
-    torque_nm: float
-    power_w: float
-    CT: float
-    CQ: float
-    CP: float
-    strip_r_m: np.ndarray = field(repr=False)
-    strip_lift_n_m: np.ndarray = field(repr=False)
-    strip_cl: np.ndarray = field(repr=False)
-    strip_gamma: np.ndarray = field(repr=False)
 
 
 class Simulation:
@@ -226,7 +205,7 @@ class Simulation:
         hub = self.hub
         for b in range(nb):
             psi = self.azimuth_rad if azimuth_rad is None else azimuth_rad
-            rot = _rotz(psi + 2.0 * math.pi * b / nb)
+            rot = rotation_z(psi + 2.0 * math.pi * b / nb)
             rings[b] = ring_local @ rot.T + hub
             panels[b] = lat.panel_nodes @ rot.T + hub
             col[b] = lat.collocation @ rot.T + hub
@@ -474,7 +453,7 @@ class Simulation:
         clock.mark("bound filaments on targets")
 
         # --- 3. loads
-        loads = self._loads(geo, bound, u[n_col:n_col + n_mid])
+        loads = blade_loads(self, geo, bound, u[n_col:n_col + n_mid])
         clock.mark("loads")
 
         # --- 4. convection and stretching
@@ -499,84 +478,6 @@ class Simulation:
         self.hub_z += self.climb_velocity_m_s * self.dt
         self.prev_collective_deg = self.collective_deg
         return loads
-
-    def _loads(self, geo, bound, u_mid) -> Loads:
-        """Loads from the induced velocity u_mid at the bound-segment midpoints."""
-        lat = geo["lattice"]
-        nb, nc, nsw, nh = self.nb, self.nc, self.nsw, self.n_hub
-        hub = self.hub
-        x1b, x2b, gb = bound
-        per_blade = x1b.shape[0] // nb
-        n_span_seg = (nc + 1) * nsw
-        gb = gb.copy()
-        if self.wake_gamma.shape[1] > 0:
-            # the trailing-edge segment also carries the newest wake ring (same nodes)
-            for b in range(nb):
-                lo = b * per_blade + nc * nsw
-                gb[lo:lo + nsw] += self.wake_gamma[b, 0]
-        mid = 0.5 * (x1b + x2b)
-        u = u_mid
-        urel = u + self.freestream - self._blade_velocity(mid)
-        force = self.rho * gb[:, None] * np.cross(urel, x2b - x1b)
-        if nh:
-            # the hub strip is a model of the root vortex's path, not a lifting surface
-            hub_seg = np.zeros((nc + 1, nsw), dtype=bool)
-            hub_seg[:, :nh] = True
-            mask = np.concatenate([hub_seg.ravel(), np.zeros(nc * (nsw + 1), dtype=bool)])
-            force[np.tile(mask, nb)] = 0.0
-        # unsteady term, rho dG/dt A n per panel, at the panel centres
-        dgdt = (self.gamma - self.gamma_prev) / self.dt
-        area = lat.areas[None]
-        centres = 0.25 * (geo["panel_nodes"][:, :-1, :-1] + geo["panel_nodes"][:, :-1, 1:]
-                          + geo["panel_nodes"][:, 1:, :-1] + geo["panel_nodes"][:, 1:, 1:])
-        f_unst = self.rho * (dgdt * area)[..., None] * geo["normals"]
-        # math.fsum: exactly rounded, so the totals do not depend on memory alignment
-        # (numpy's SIMD sums do), and seeded runs repeat to the last bit
-        thrust = math.fsum(force[:, 2]) + math.fsum(f_unst[..., 2].ravel())
-        mom = np.cross(mid - hub, force)
-        mom_u = np.cross(centres - hub, f_unst)
-        torque = -(math.fsum(mom[:, 2]) + math.fsum(mom_u[..., 2].ravel()))
-
-        # strips of blade 0: spanwise segments go to their strip, streamwise ones half/half
-        f0 = force[:per_blade]
-        fs = f0[:n_span_seg].reshape(nc + 1, nsw, 3)[:, nh:].sum(axis=0)
-        ft = f0[n_span_seg:].reshape(nc, nsw + 1, 3)[:, nh:].sum(axis=0)
-        strip_force = fs + 0.5 * (ft[:-1] + ft[1:]) + f_unst[0].sum(axis=0)
-        r_strip = lat.strip_r_m
-        width = lat.strip_width_m
-        chord = lat.strip_chord_m
-        rot = _rotz(self.azimuth_rad)
-        e_r = rot @ np.array([1.0, 0.0, 0.0])
-        # section relative velocity at the bound segments of each strip (blade 0)
-        ur = urel[:n_span_seg].reshape(nc + 1, nsw, 3)[:-1, nh:].mean(axis=0)
-        ur = ur - np.outer(ur @ e_r, e_r)
-        e_l = np.cross(ur, e_r)
-        e_l /= np.maximum(np.linalg.norm(e_l, axis=1, keepdims=True), 1e-300)
-        lift = np.einsum("ij,ij->i", strip_force, e_l) / np.abs(width)
-        v_kin = self.freestream - self._blade_velocity(hub + np.outer(r_strip, e_r))
-        v_kin = v_kin - np.outer(v_kin @ e_r, e_r)
-        q_ref = 0.5 * self.rho * np.sum(v_kin**2, axis=1) * chord
-        cl = lift / np.maximum(q_ref, 1e-300)
-
-        cd0 = self.settings.profile_drag_cd0
-        if cd0 > 0.0 and self.omega > 0.0:
-            # uniform profile drag on every blade strip, opposing rotation: the strip's
-            # torque is 1/2 rho Omega^2 c cd0 times the integral of r^3 over the strip
-            rn = lat.span_nodes_m
-            r4 = np.abs(rn[1:] ** 4 - rn[:-1] ** 4) / 4.0
-            torque += nb * math.fsum(0.5 * self.rho * self.omega**2 * chord * cd0 * r4)
-        gamma_strip = self.gamma[0, -1].copy()
-        power = torque * self.omega
-        A = math.pi * self.R**2
-        vt = self.omega * self.R
-        if vt > 0:
-            ct = thrust / (self.rho * A * vt**2)
-            cq = torque / (self.rho * A * self.R * vt**2)
-        else:
-            ct = cq = float("nan")
-        if not (math.isfinite(thrust) and math.isfinite(torque)):
-            raise SolverDivergenceError(self.step_index, "loads are not finite")
-        return Loads(thrust, torque, power, ct, cq, cq, r_strip.copy(), lift, cl, gamma_strip)
 
     def _particle_sources(self):
         """Particle positions, (faded) strengths and cores squared as kernel sources, with

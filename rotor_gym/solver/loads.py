@@ -1,0 +1,110 @@
+"""Blade loads (physics.md sec. 7): Kutta-Joukowski on every bound segment with the local
+relative velocity, plus the unsteady rho dG/dt A n per panel; optional uniform profile
+drag; rotorcraft coefficients and sectional lift of blade 0."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SolverDivergenceError
+from ..geometry.lattice import rotation_z
+
+
+@dataclass
+class Loads:
+    """Loads at one time step (SI units, rotorcraft convention)."""
+
+    thrust_n: float
+    torque_nm: float
+    power_w: float
+    CT: float
+    CQ: float
+    CP: float
+    strip_r_m: np.ndarray = field(repr=False)
+    strip_lift_n_m: np.ndarray = field(repr=False)
+    strip_cl: np.ndarray = field(repr=False)
+    strip_gamma: np.ndarray = field(repr=False)
+
+
+
+def blade_loads(sim, geo, bound, u_mid) -> Loads:
+    """Loads of simulation `sim` at its current time from the induced velocity u_mid at the
+    bound-segment midpoints (geo: its blade geometry, bound: its bound segments)."""
+    lat = geo["lattice"]
+    nb, nc, nsw, nh = sim.nb, sim.nc, sim.nsw, sim.n_hub
+    hub = sim.hub
+    x1b, x2b, gb = bound
+    per_blade = x1b.shape[0] // nb
+    n_span_seg = (nc + 1) * nsw
+    gb = gb.copy()
+    if sim.wake_gamma.shape[1] > 0:
+        # the trailing-edge segment also carries the newest wake ring (same nodes)
+        for b in range(nb):
+            lo = b * per_blade + nc * nsw
+            gb[lo:lo + nsw] += sim.wake_gamma[b, 0]
+    mid = 0.5 * (x1b + x2b)
+    u = u_mid
+    urel = u + sim.freestream - sim._blade_velocity(mid)
+    force = sim.rho * gb[:, None] * np.cross(urel, x2b - x1b)
+    if nh:
+        # the hub strip is a model of the root vortex's path, not a lifting surface
+        hub_seg = np.zeros((nc + 1, nsw), dtype=bool)
+        hub_seg[:, :nh] = True
+        mask = np.concatenate([hub_seg.ravel(), np.zeros(nc * (nsw + 1), dtype=bool)])
+        force[np.tile(mask, nb)] = 0.0
+    # unsteady term, rho dG/dt A n per panel, at the panel centres
+    dgdt = (sim.gamma - sim.gamma_prev) / sim.dt
+    area = lat.areas[None]
+    centres = 0.25 * (geo["panel_nodes"][:, :-1, :-1] + geo["panel_nodes"][:, :-1, 1:]
+                      + geo["panel_nodes"][:, 1:, :-1] + geo["panel_nodes"][:, 1:, 1:])
+    f_unst = sim.rho * (dgdt * area)[..., None] * geo["normals"]
+    # math.fsum: exactly rounded, so the totals do not depend on memory alignment
+    # (numpy's SIMD sums do), and seeded runs repeat to the last bit
+    thrust = math.fsum(force[:, 2]) + math.fsum(f_unst[..., 2].ravel())
+    mom = np.cross(mid - hub, force)
+    mom_u = np.cross(centres - hub, f_unst)
+    torque = -(math.fsum(mom[:, 2]) + math.fsum(mom_u[..., 2].ravel()))
+
+    # strips of blade 0: spanwise segments go to their strip, streamwise ones half/half
+    f0 = force[:per_blade]
+    fs = f0[:n_span_seg].reshape(nc + 1, nsw, 3)[:, nh:].sum(axis=0)
+    ft = f0[n_span_seg:].reshape(nc, nsw + 1, 3)[:, nh:].sum(axis=0)
+    strip_force = fs + 0.5 * (ft[:-1] + ft[1:]) + f_unst[0].sum(axis=0)
+    r_strip = lat.strip_r_m
+    width = lat.strip_width_m
+    chord = lat.strip_chord_m
+    rot = rotation_z(sim.azimuth_rad)
+    e_r = rot @ np.array([1.0, 0.0, 0.0])
+    # section relative velocity at the bound segments of each strip (blade 0)
+    ur = urel[:n_span_seg].reshape(nc + 1, nsw, 3)[:-1, nh:].mean(axis=0)
+    ur = ur - np.outer(ur @ e_r, e_r)
+    e_l = np.cross(ur, e_r)
+    e_l /= np.maximum(np.linalg.norm(e_l, axis=1, keepdims=True), 1e-300)
+    lift = np.einsum("ij,ij->i", strip_force, e_l) / np.abs(width)
+    v_kin = sim.freestream - sim._blade_velocity(hub + np.outer(r_strip, e_r))
+    v_kin = v_kin - np.outer(v_kin @ e_r, e_r)
+    q_ref = 0.5 * sim.rho * np.sum(v_kin**2, axis=1) * chord
+    cl = lift / np.maximum(q_ref, 1e-300)
+
+    cd0 = sim.settings.profile_drag_cd0
+    if cd0 > 0.0 and sim.omega > 0.0:
+        # uniform profile drag on every blade strip, opposing rotation: the strip's
+        # torque is 1/2 rho Omega^2 c cd0 times the integral of r^3 over the strip
+        rn = lat.span_nodes_m
+        r4 = np.abs(rn[1:] ** 4 - rn[:-1] ** 4) / 4.0
+        torque += nb * math.fsum(0.5 * sim.rho * sim.omega**2 * chord * cd0 * r4)
+    gamma_strip = sim.gamma[0, -1].copy()
+    power = torque * sim.omega
+    A = math.pi * sim.R**2
+    vt = sim.omega * sim.R
+    if vt > 0:
+        ct = thrust / (sim.rho * A * vt**2)
+        cq = torque / (sim.rho * A * sim.R * vt**2)
+    else:
+        ct = cq = float("nan")
+    if not (math.isfinite(thrust) and math.isfinite(torque)):
+        raise SolverDivergenceError(sim.step_index, "loads are not finite")
+    return Loads(thrust, torque, power, ct, cq, cq, r_strip.copy(), lift, cl, gamma_strip)

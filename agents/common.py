@@ -45,8 +45,8 @@ def _literal(text: str):
 def limit_threads(n_workers: int, threads_per_worker: int | None = None) -> int:
     """Numba threads per environment worker so that workers x threads <= cores.
 
-    Limits this process's numba threads (numba.set_num_threads, a runtime mask) and torch
-    threads, and returns the count; `worker_environment` passes it to worker processes.
+    Limits this process's solver-kernel threads (rotor_gym.kernels.set_threads), numba
+    threads (numba.set_num_threads, a runtime mask) and torch threads, and returns the count; `worker_environment` passes it to worker processes.
     This process's NUMBA_NUM_THREADS is left alone: numba re-reads it whenever it compiles
     and refuses a value that differs from the thread pool it already launched.
     """
@@ -58,7 +58,10 @@ def limit_threads(n_workers: int, threads_per_worker: int | None = None) -> int:
     import numba
     import torch
 
+    from rotor_gym.kernels import set_threads
+
     numba.set_num_threads(min(threads_per_worker, numba.config.NUMBA_NUM_THREADS))
+    set_threads(threads_per_worker)  # the solver's kernels spread work over their own threads
     torch.set_num_threads(1)  # a 64x64 MLP: more threads only add synchronisation
     return threads_per_worker
 

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from agents.common import ENV_ID, MAKE_ID, limit_threads, machine, provenance
+from rotor_gym.fidelity import FIDELITIES
 
 EVAL_SEED_START = 1000
 
@@ -24,7 +25,8 @@ EVAL_SEED_START = 1000
 def add_common_arguments(p):
     p.add_argument("--episodes", type=int, default=50)
     p.add_argument("--seed-start", type=int, default=EVAL_SEED_START)
-    p.add_argument("--fidelity", default="fast", choices=("fast", "default", "fine"))
+    p.add_argument("--fidelity", default="short-wake", choices=tuple(FIDELITIES),
+                   help="solver preset (rotor_gym.fidelity); the shipped policies were trained on short-wake")
     p.add_argument("--json", type=Path, default=None, help="write the results here")
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
 

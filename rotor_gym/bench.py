@@ -44,6 +44,23 @@ def machine() -> dict:
             "python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__}
 
 
+def source_revision() -> dict:
+    """The git commit of the source tree rotor_gym runs from, and whether it had changes
+    (None outside a checkout): recorded with every result."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    try:
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root, capture_output=True,
+                               text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return {"git_commit": None, "git_dirty": None}
+    if commit.returncode != 0:
+        return {"git_commit": None, "git_dirty": None}
+    return {"git_commit": commit.stdout.strip(), "git_dirty": bool(dirty.stdout.strip())}
+
+
 def warm_up(ground: bool = True) -> float:
     """Compile (or load from cache) every kernel with a tiny run; returns seconds."""
     from .geometry.presets import get_rotor
@@ -273,7 +290,7 @@ def _subproc_rate(n: int) -> dict:
 
 
 def run_benchmarks(quick: bool = False, revolutions: float = 10.0) -> dict:
-    report = {"machine": machine()}
+    report = {"machine": machine(), **source_revision()}
     t_first = warm_up()
     report["compile"] = {"first_call_this_process_s": t_first,
                          "fresh_compile_s": compile_time_fresh() if not quick else None}

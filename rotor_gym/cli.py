@@ -127,6 +127,9 @@ def cmd_fidelity(args):
             raise ValueError(f"reference_json={args.reference_json!r} holds no 'reference' with CT_oge")
     table = fidelity_table(names, reference=reference, reference_revolutions=args.reference_revolutions,
                            progress=None if args.json else (lambda msg: print(msg, file=sys.stderr)))
+    if args.reference_json:
+        table["reference_source"] = {"file": args.reference_json,
+                                     **{k: data.get(k) for k in ("git_commit", "git_dirty", "machine", "wall_s", "command")}}
     if args.plot:
         plot_fidelity(table, args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)

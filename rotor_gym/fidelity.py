@@ -10,12 +10,31 @@ from __future__ import annotations
 from . import _checks
 from .solver.settings import SolverSettings
 
+# Chosen by `rotor-gym fidelity` against the solver at its defaults (README, "Fidelity
+# presets"; docs/fidelity.md has the measurements behind each choice):
+# - an 8-revolution wake, as at the defaults: a 2-revolution wake (short-wake) gives 40 %
+#   too much thrust and a third of the ground-effect increment, because its wake never
+#   reaches the ground nor carries the far-wake inflow; the thrust of the coarse
+#   discretisations then matches the defaults within 1-2 %;
+# - particles merged after 5 revolutions of age: merging after 3 or 4 revolutions lowered
+#   the long-run C_T by 5 % and 4 % (50-revolution runs), after 5 by 1.5 %, for a quarter
+#   fewer particles;
+# - float32 particle arithmetic (loads within 1e-6 of float64);
+# - 30 deg azimuth steps for fast and default: the environment's step is one solver step,
+#   4 ms of flight.
 FIDELITIES = {
-    "fast": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
-                           max_wake_age_revs=2.0, wake_fade_revs=0.5),
-    "default": SolverSettings(n_chordwise=1, n_spanwise=6, dpsi_deg=30.0, max_particles_per_ring=2,
-                              max_wake_age_revs=3.0, wake_fade_revs=0.5),
-    "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=4.0),
+    "fast": SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
+                           max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=5.0,
+                           particle_precision="float32"),
+    "default": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
+                              max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=5.0,
+                              particle_precision="float32"),
+    "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,
+                           particle_precision="float32"),
+    # the "fast" preset before the presets were measured (a 2-revolution wake): the shipped
+    # PPO policies were trained on it (agents/results), so it stays for them
+    "short-wake": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
+                                 max_wake_age_revs=2.0, wake_fade_revs=0.5),
 }
 
 
@@ -53,11 +72,13 @@ def _mean_ct(settings, revolutions, average_revs, *, collective_deg=COLLECTIVE_D
 
 
 def developed_revolutions(settings) -> tuple[float, float]:
-    """(run length, revolutions averaged) for a preset: the ramp, the whole wake age, and
-    four revolutions of which the last four are averaged (coarse presets scatter by a few
-    per cent from one revolution to the next)."""
+    """(run length, revolutions averaged): the reference's protocol, 20 revolutions and the
+    mean of revolutions 11-20, or longer for a wake older than 9 revolutions. The start-up
+    ramp's starting vortex takes about ten revolutions to leave (C_T overshoots by half in
+    revolution 2 and then climbs back for several revolutions), so a shorter run measures
+    the transient."""
     age = settings.max_wake_age_revs if settings.max_wake_age_revs is not None else 8.0
-    return 1.0 + age + 4.0, 4.0
+    return max(20.0, 1.0 + age + 10.0), 10.0
 
 
 def measure(settings, *, revolutions: float | None = None, average_revs: float | None = None,
@@ -72,10 +93,11 @@ def measure(settings, *, revolutions: float | None = None, average_revs: float |
     oge = _mean_ct(settings, revolutions, average_revs, rotor=rotor)
     out = {"revolutions": revolutions, "average_revs": average_revs, "CT_oge": oge["CT"],
            "CT_oge_revolution_scatter": oge["revolution_scatter"], "n_particles_oge": oge["n_particles"],
-           "T_over_T_oge": {}, "wall_time_s": oge["wall_time_s"]}
+           "T_over_T_oge": {}, "revolution_scatter": {}, "wall_time_s": oge["wall_time_s"]}
     for h in heights:
         r = _mean_ct(settings, revolutions, average_revs, height_over_R=float(h), rotor=rotor)
         out["T_over_T_oge"][f"{float(h):g}"] = r["CT"] / oge["CT"]
+        out["revolution_scatter"][f"{float(h):g}"] = r["revolution_scatter"]
         out["wall_time_s"] += r["wall_time_s"]
     slope = _mean_ct(settings, revolutions, average_revs, collective_deg=SLOPE_COLLECTIVE_DEG, rotor=rotor)
     sink = _mean_ct(settings, revolutions, average_revs, climb_velocity_m_s=-SINK_RATE_M_S, rotor=rotor)
@@ -127,7 +149,7 @@ def fidelity_table(names=None, *, reference: dict | None = None, reference_revol
     `reference` is given, e.g. from an earlier --json), with env steps/s."""
     import datetime
 
-    from .bench import machine
+    from .bench import machine, source_revision
 
     names = list(FIDELITIES) if names is None else list(names)
     for n in names:
@@ -144,7 +166,8 @@ def fidelity_table(names=None, *, reference: dict | None = None, reference_revol
         m["error"] = compare(m, reference)
         m["settings"] = {k: v for k, v in vars(FIDELITIES[n]).items()}
         rows[n] = m
-    return {"machine": machine(), "date": datetime.date.today().isoformat(), "reference": reference, "presets": rows}
+    return {"machine": machine(), **source_revision(), "date": datetime.date.today().isoformat(), "reference": reference,
+            "presets": rows}
 
 
 def plot_fidelity(table: dict, path) -> None:

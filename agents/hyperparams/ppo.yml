@@ -5,8 +5,11 @@
 #       --conf-file agents/hyperparams/ppo.yml
 #
 # Why these values:
-# - fidelity "fast": the solver at 30 deg azimuth steps with a 2-revolution wake, about
-#   4 ms of flight per step; a landing takes 800-1100 steps.
+# - fidelity "short-wake": the preset the shipped policies were trained on (it was called
+#   "fast" until the presets were chosen by measurement, see rotor_gym/fidelity.py): the
+#   solver at 30 deg azimuth steps with a 2-revolution wake, about 4 ms of flight per
+#   step; a landing takes 800-1100 steps. Its wake is too short for the validated ground
+#   effect; retraining on the registered preset is the next agents' issue.
 # - gamma 0.995: the discount horizon (200 steps, 0.8 s, about 16 rotor revolutions)
 #   spans the wake's response to a collective change (a few revolutions) and the last
 #   stretch of a descent; the potential-based shaping carries the longer horizon.
@@ -20,7 +23,7 @@
 # - n_envs 2: one worker per core of the 2-core reference machine, one numba thread each.
 RotorGroundEffect-v0:
   env_kwargs:
-    fidelity: fast
+    fidelity: short-wake
   n_envs: 2
   n_timesteps: !!float 1e5
   policy: MlpPolicy

@@ -17,7 +17,7 @@ from gymnasium import spaces
 from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.presets import get_rotor
-from ..fidelity import FIDELITIES
+from ..fidelity import FIDELITIES, developed_revolutions
 from ..solver.uvlm import Simulation
 
 G = 9.80665
@@ -98,8 +98,11 @@ def hover_wake(fidelity: str, config: LandingConfig):
     """A developed hover wake at the top of the start band, computed once per process.
 
     Returns (snapshot, weight_n, hover_torque_nm, hover_power_w, reference_height_over_R).
-    The hover thrust at the configured collective sets the vehicle's weight, so the
-    out-of-ground-effect hover collective is `hover_collective_deg` by construction.
+    The run is the fidelity measurement's (rotor_gym.fidelity.developed_revolutions: 20
+    revolutions for an 8-revolution wake, whose start-up transient takes about ten), and
+    the weight is the mean thrust of its last ten revolutions, so that the vehicle hovers
+    on average at `hover_collective_deg` at this height (2.6 R by default, with the ground
+    present; the ground effect there is about 1 % at the solver's defaults).
     """
     key = (fidelity, config.rotor, config.hover_collective_deg, config.start_height_over_R[1])
     if key not in _HOVER_CACHE:
@@ -107,10 +110,18 @@ def hover_wake(fidelity: str, config: LandingConfig):
         h_ref = config.start_height_over_R[1]
         settings = FIDELITIES[fidelity]
         sim = Simulation(rotor, config.hover_collective_deg, settings, height_over_R=h_ref)
-        # the start-up ramp, then the wake's whole age, then two revolutions of settling, so
-        # that the weight matches the thrust of the developed wake, not of its transient
-        result = sim.run(1.0 + settings.max_wake_age_revs + 2.0)
-        _HOVER_CACHE[key] = (sim.snapshot(), result.thrust_n, result.torque_nm, result.power_w, h_ref)
+        revolutions, average = developed_revolutions(settings)
+        thrust, torque, power = [], [], []
+
+        def record(_sim, loads):
+            thrust.append(loads.thrust_n)
+            torque.append(loads.torque_nm)
+            power.append(loads.power_w)
+
+        sim.run(revolutions, callback=record)
+        k = int(round(average)) * sim.steps_per_revolution
+        _HOVER_CACHE[key] = (sim.snapshot(), float(np.mean(thrust[-k:])), float(np.mean(torque[-k:])),
+                             float(np.mean(power[-k:])), h_ref)
     return _HOVER_CACHE[key]
 
 
@@ -124,8 +135,8 @@ class RotorGroundEffectEnv(gym.Env):
     wake and ground images by one time step (30 deg of rotor azimuth at the default
     fidelity), so the thrust carries the ground effect, the wake's lag and its unsteadiness.
 
-    The vehicle's mass is set so that it hovers out of ground effect at
-    `hover_collective_deg` (8 deg); the rotor turns at constant speed (a governor), so the
+    The vehicle's mass is set so that it hovers at `hover_collective_deg` (8 deg) at the
+    top of the start band (2.6 R, the ground present: about 1 % of ground effect there); the rotor turns at constant speed (a governor), so the
     torque is what the engine supplies; the gear touches the ground when the hub is
     `touchdown_height_over_R` (0.6 R) above it.
 
@@ -181,7 +192,8 @@ class RotorGroundEffectEnv(gym.Env):
     ## Arguments
 
     `gym.make("RotorGroundEffect-v0", fidelity="default", render_mode=None, **LandingConfig fields)`;
-    fidelity is "fast", "default" or "fine".
+    fidelity is a preset of rotor_gym.fidelity: "fast", "default", "fine", or "short-wake" (the
+    preset the shipped PPO policies were trained on; `rotor-gym fidelity` compares them).
 
     ## Examples
 

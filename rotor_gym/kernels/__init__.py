@@ -1,5 +1,7 @@
 """numba kernels: vortex segments with cores, vortex particles, ground images."""
 
+from ._jit import n_threads, set_threads
+
 from .particles import particles_on_points, particles_on_targets, stretching_rate, with_images
 from .segments import (
     CORE_LAMB_OSEEN,
@@ -13,6 +15,8 @@ from .segments import (
 )
 
 __all__ = [
+    "n_threads",
+    "set_threads",
     "particles_on_points",
     "particles_on_targets",
     "with_images",

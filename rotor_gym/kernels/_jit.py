@@ -72,15 +72,33 @@ def with_constants(fn, suffix: str, **constants):
     return clone
 
 
+_CORES = os.cpu_count() or 1
+
+
+_threads: int | None = None
+
+
+def set_threads(n: int | None) -> None:
+    """Threads a kernel call may use in this process (None: back to the default)."""
+    global _threads
+    if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
+        raise ValueError(f"threads must be a whole number >= 1 or None, got {n!r}")
+    _threads = n
+
+
 def n_threads() -> int:
-    """Threads a kernel call may use: NUMBA_NUM_THREADS if set (the environment's worker
-    processes set it, see rotor_gym.parallel), else the number of cores."""
+    """Threads a kernel call may use: set_threads(n) if called, else NUMBA_NUM_THREADS if
+    set (the environment's worker processes set it, see rotor_gym.parallel; read at every
+    call), else the number of cores."""
+    if _threads is not None:
+        return _threads
     value = os.environ.get("NUMBA_NUM_THREADS")
+    if not value:
+        return _CORES
     try:
-        n = int(value) if value else (os.cpu_count() or 1)
+        return max(1, int(value))
     except ValueError:
-        n = os.cpu_count() or 1
-    return max(1, n)
+        return _CORES
 
 
 def _forget_pool_in_child():

@@ -53,6 +53,9 @@ class SolverSettings:
         ground effect the wake turns into a wall jet; beyond 3 R its particles, each a dipole
         with its image, induce a velocity at the rotor that falls as the inverse cube of the
         distance, and at z/R = 0.5 they were where strengths blew up.
+    ground_removal_core_fraction = 0.5
+        In ground runs a particle closer to the ground than this fraction of its core is
+        removed (with its image it is a dipole the overlapping cores cannot resolve).
     merge_age_revs = None, merge_steps = 2
         With a wake age in revolutions, particles older than it are merged in groups (one
         blade, one span strip, merge_steps time steps of shedding) into one particle that
@@ -87,6 +90,7 @@ class SolverSettings:
     prune_radius_over_R: float = 3.0
     prune_distance_over_R: float = 12.0
     root_vortex: str = "hub"
+    ground_removal_core_fraction: float = 0.5
     merge_age_revs: float | None = None
     merge_steps: int = 2
     particle_precision: str = "float64"
@@ -115,6 +119,7 @@ class SolverSettings:
         _checks.in_range("wake_fade_revs", self.wake_fade_revs, 0.0, 100.0)
         _checks.in_range("prune_radius_over_R", self.prune_radius_over_R, 1.0, 1000.0)
         _checks.in_range("prune_distance_over_R", self.prune_distance_over_R, 1.0, 1000.0)
+        _checks.in_range("ground_removal_core_fraction", self.ground_removal_core_fraction, 0.0, 10.0)
         if self.merge_age_revs is not None:
             _checks.in_range("merge_age_revs", self.merge_age_revs, 0.0, 1000.0)
         _checks.integer("merge_steps", self.merge_steps, 2, 1000)

@@ -594,7 +594,8 @@ class Simulation:
             max_age_steps=(s.max_wake_age_revs * self.steps_per_revolution
                            if s.max_wake_age_revs is not None and rotor else None),
             max_radius=s.prune_radius_over_R * self.R if rotor else None, hub_z=self.hub_z,
-            max_distance=s.prune_distance_over_R * self.R if rotor else None, ground=self.ground)
+            max_distance=s.prune_distance_over_R * self.R if rotor else None, ground=self.ground,
+            ground_fraction=s.ground_removal_core_fraction)
         self.n_ground_removed += int(np.count_nonzero(below))
         dropped = int(np.count_nonzero(~keep))
         if dropped:

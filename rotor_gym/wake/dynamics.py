@@ -23,13 +23,13 @@ def fade_weights(age_steps: np.ndarray, max_age_steps: float, fade_steps: float)
 
 
 def prune_mask(pos, sigma, age_steps, *, max_age_steps=None, max_radius=None, hub_z=0.0, max_distance=None,
-               ground=False):
+               ground=False, ground_fraction=0.5):
     """(keep, below_ground) masks: the particles that stay, and those removed at the ground
     that no other rule removed.
 
     A particle goes when it is older than max_age_steps, farther than max_radius from the
     shaft (the z axis) or than max_distance from the rotor plane z = hub_z, or, with a
-    ground, closer to it than half its core: with its image such a particle is a dipole of
+    ground, closer to it than ground_fraction of its core: with its image such a particle is a dipole of
     moment 2 z alpha that the overlapping cores cannot resolve (its strength was seen to
     grow without bound at z/R = 0.5), and one pushed through the ground by time-stepping
     error would have its image above the plane with the opposite sign.
@@ -43,7 +43,7 @@ def prune_mask(pos, sigma, age_steps, *, max_age_steps=None, max_radius=None, hu
         keep &= np.abs(pos[2] - hub_z) <= max_distance
     below = np.zeros_like(keep)
     if ground:
-        below = (pos[2] <= 0.5 * sigma) & keep  # counted apart: those no other rule removed
+        below = (pos[2] <= ground_fraction * sigma) & keep  # counted apart: those no other rule removed
         keep &= ~below
     return keep, below
 

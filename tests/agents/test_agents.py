@@ -35,7 +35,7 @@ def test_hyperparams_are_rl_zoo_format_and_valid_ppo_arguments():
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("ppo")
-    argv = ["--seed", "3", "--timesteps", "256", "--n-steps", "64", "--n-envs", "2", "--fidelity", "fast",
+    argv = ["--seed", "3", "--timesteps", "256", "--n-steps", "64", "--n-envs", "2", "--fidelity", "short-wake",
             "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq", "128", "--out", str(out), "--no-progress"]
     assert train_ppo.main(argv) == 0
     return out
@@ -49,7 +49,7 @@ def test_smoke_training_writes_model_statistics_checkpoints_and_logs(smoke_run):
     assert ckpts and all((c.with_name(c.name.replace("ppo_", "ppo_vecnormalize_").replace(".zip", ".pkl"))).is_file() for c in ckpts)
     assert any((out / "tb").rglob("events.out.tfevents.*"))
     run = json.loads((out / "run.json").read_text())
-    assert run["timesteps"] >= 256 and run["seed"] == 3 and run["env_kwargs"]["fidelity"] == "fast"
+    assert run["timesteps"] >= 256 and run["seed"] == 3 and run["env_kwargs"]["fidelity"] == "short-wake"
     evals = np.load(out / "evaluations.npz")
     assert evals["results"].shape[0] >= 1 and "successes" in evals.files
 
@@ -140,7 +140,7 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment():
     from rotor_gym.evaluation import SB3Policy
 
     shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0"
-    env = gym.make(ENV_ID, fidelity="fast")
+    env = gym.make(ENV_ID, fidelity="short-wake")  # the preset it was trained on
     policy = SB3Policy(shipped / "best_model.zip", shipped / "best_vecnormalize.pkl", env=env)
     v_safe = env.unwrapped.config.safe_touchdown_m_s
     for seed in (1000, 1001):  # the first evaluation seeds

@@ -196,22 +196,28 @@ def test_pd_baseline_lands_softly_on_five_seeds():
 
 
 def test_hover_thrust_far_from_the_ground_matches_rotor_gym_hover(capsys):
-    """At the hover collective, 3.9 R up, the env's thrust over one revolution matches
-    `rotor-gym hover --fidelity fast` (a free hover with the same solver settings) within 2 %."""
+    """At the hover collective, 3.9 R up, the env's mean thrust over two revolutions matches
+    `rotor-gym hover --fidelity fast` (a free hover with the same solver settings, as long
+    as the env's developed wake, mean of its last ten revolutions) within 3 % (the preset's
+    thrust wanders by about 2 % from one revolution to the next)."""
     import json
 
     from rotor_gym.cli import main as cli_main
+    from rotor_gym.fidelity import FIDELITIES, developed_revolutions
 
     env = RotorGroundEffectEnv(start_height_over_R=(3.9, 3.9), start_sink_rate_m_s=(0.0, 0.0),
                                mass_variation=0.0, ceiling_over_R=6.0, **FAST)
     env.reset(seed=0)
     n = env.sim.steps_per_revolution
-    thrust = np.mean([env.step(np.zeros(1, dtype=np.float32))[4]["thrust_n"] for _ in range(n)])
-    assert cli_main(["hover", "--rotor", "caradonna-tung", "--collective", "8", "--revolutions", "5",
+    thrust = np.mean([env.step(np.zeros(1, dtype=np.float32))[4]["thrust_n"] for _ in range(2 * n)])
+    revolutions, average = developed_revolutions(FIDELITIES["fast"])
+    assert cli_main(["hover", "--rotor", "caradonna-tung", "--collective", "8", "--revolutions", f"{revolutions:g}",
                       "--fidelity", "fast", "--json", "--no-progress"]) == 0
     reference = json.loads(capsys.readouterr().out)
     assert reference["dpsi_deg"] == pytest.approx(30.0)
-    assert abs(thrust / reference["thrust_n"] - 1.0) < 0.02
+    ct = np.asarray(reference["CT_history"])
+    ref_thrust = reference["thrust_n"] * np.mean(ct[-int(average) * n:]) / reference["CT"]
+    assert abs(thrust / ref_thrust - 1.0) < 0.03
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])

@@ -169,6 +169,8 @@ def test_gradient_only_sources_add_no_velocity():
 
 
 def test_each_target_gets_the_same_bits_whatever_its_block_thread_or_lane(monkeypatch):
+    from rotor_gym.kernels import _jit
+
     """A target's sum runs over the sources in order, so computing it alone, in another
     position, on one thread or on several gives the same bits."""
     n = 251  # not a multiple of the block or of any vector width
@@ -176,8 +178,10 @@ def test_each_target_gets_the_same_bits_whatever_its_block_thread_or_lane(monkey
     pos, alpha = np.ascontiguousarray(pos), np.ascontiguousarray(alpha)
     s2 = sigma**2
 
+    monkeypatch.setattr(_jit, "_threads", None)  # restored afterwards
+
     def field(tpos, ts2, threads):
-        monkeypatch.setenv("NUMBA_NUM_THREADS", str(threads))
+        _jit.set_threads(threads)
         u = np.zeros((3, tpos.shape[1]))
         g = np.zeros((9, tpos.shape[1]))
         particles_on_targets(np.ascontiguousarray(tpos), ts2, pos, alpha, s2, n, 0, u, g)

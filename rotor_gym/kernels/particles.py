@@ -155,8 +155,10 @@ def with_images(pos, alpha, sig2):
 
 PRECISIONS = ("float64", "float32")
 _CONSTANTS = {p: np.array([0.0, 0.5, 1.0, 2.5, 3.5, 3.0], dtype=p) for p in PRECISIONS}
-# one compiled twin per precision, each with the block of one AVX-512 register
-_BLOCKS = {"float64": BLOCK, "float32": 2 * BLOCK}
+# one compiled twin per precision; targets per block measured on this project's AVX-512
+# machine at N = 8000 (interactions/s, medians): float64 8: 0.85e9, 16: 0.87e9;
+# float32 16: 1.69e9, 32: 1.91e9, 64: 1.95e9
+_BLOCKS = {"float64": 2 * BLOCK, "float32": 8 * BLOCK}
 _KERNELS = {p: kernel(with_constants(_particles_on_targets, "_" + p, block=_BLOCKS[p])) for p in PRECISIONS}
 
 

@@ -177,7 +177,7 @@ def plot_fidelity(table: dict, path) -> None:
     matplotlib.use("Agg")  # only in this plotting helper, which always writes a file
     import matplotlib.pyplot as plt
 
-    from .io.files import atomic_path
+    from .io.files import save_figure
 
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     names = list(table["presets"])
@@ -198,9 +198,4 @@ def plot_fidelity(table: dict, path) -> None:
     ax.set_title("fidelity presets: error against speed")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    try:
-        with atomic_path(path, suffix=".png") as tmp:
-            fig.savefig(tmp, dpi=120)
-    finally:
-        plt.close(fig)
+    save_figure(fig, path)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .io.files import atomic_path
+from .io.files import save_figure
 from .solver.uvlm import Simulation
 from .theory.ground_effect import cheeseman_bennett_power_ratio, cheeseman_bennett_thrust_ratio, hayden_power_ratio
 
@@ -92,9 +92,4 @@ def plot_ground_effect(sweep: dict, path) -> None:
     ax.set_title(f"{sweep['rotor']}: ground effect")
     ax.grid(alpha=0.3)
     ax.legend()
-    fig.tight_layout()
-    try:
-        with atomic_path(path, suffix=".png") as tmp:
-            fig.savefig(tmp, dpi=120)
-    finally:
-        plt.close(fig)
+    save_figure(fig, path)

@@ -41,3 +41,15 @@ def write_json(path, obj, indent: int = 2) -> None:
     with atomic_path(path) as tmp:
         with open(tmp, "w") as fh:
             fh.write(text)
+
+
+def save_figure(fig, path, dpi: int = 120) -> None:
+    """Save a matplotlib figure as PNG atomically, then close it (also on an error)."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    try:
+        with atomic_path(path, suffix=".png") as tmp:
+            fig.savefig(tmp, dpi=dpi)
+    finally:
+        plt.close(fig)

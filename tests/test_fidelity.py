@@ -1,0 +1,57 @@
+"""rotor_gym.fidelity: the presets and `rotor-gym fidelity`."""
+
+import json
+
+import pytest
+
+from rotor_gym.cli import main
+from rotor_gym.fidelity import FIDELITIES, compare, developed_revolutions, preset
+
+
+def test_compare_gives_relative_errors_of_the_increments():
+    ref = {"CT_oge": 0.004, "T_over_T_oge": {"1": 1.10, "0.75": 1.20}, "collective_slope": 0.20,
+           "sink_rate_response": -0.04}
+    m = {"CT_oge": 0.0042, "T_over_T_oge": {"1": 1.05, "0.75": 1.30}, "collective_slope": 0.18,
+         "sink_rate_response": 0.02}
+    e = compare(m, ref)
+    assert e["CT_oge"] == pytest.approx(0.05)
+    assert e["increment"]["1"] == pytest.approx(0.05 / 0.10 - 1.0)
+    assert e["increment"]["0.75"] == pytest.approx(0.30 / 0.20 - 1.0)
+    assert e["collective_slope"] == pytest.approx(-0.1)
+    assert e["sink_rate_response"] == pytest.approx(-1.5)
+
+
+def test_presets_run_long_enough_for_the_start_up_transient():
+    for name, settings in FIDELITIES.items():
+        revolutions, average = developed_revolutions(settings)
+        assert revolutions >= 20.0 and revolutions - average >= 10.0, name
+    with pytest.raises(ValueError, match="fidelity"):
+        preset("ultra")
+
+
+def test_fidelity_command_against_a_stored_reference(tmp_path, capsys):
+    reference = {"reference": {"CT_oge": 0.0046, "T_over_T_oge": {"1.5": 1.03, "1": 1.12, "0.75": 1.19, "0.6": 1.27},
+                               "collective_slope": 0.21, "sink_rate_response": -0.04}, "git_commit": "abc"}
+    path = tmp_path / "ref.json"
+    path.write_text(json.dumps(reference))
+    png = tmp_path / "fidelity.png"
+    assert main(["fidelity", "--presets", "short-wake", "--reference-json", str(path), "--json", "--plot", str(png)]) == 0
+    table = json.loads(capsys.readouterr().out)
+    row = table["presets"]["short-wake"]
+    assert row["env_steps_per_s"] > 0 and png.stat().st_size > 0
+    assert table["reference_source"]["git_commit"] == "abc"
+    # the table's errors are those of its own figures against the reference
+    assert row["error"]["CT_oge"] == pytest.approx(row["CT_oge"] / 0.0046 - 1.0)
+    # a wake that ends about 0.6 R below the disk: a vortex cylinder of length L induces
+    # L / sqrt(L^2 + R^2) of a semi-infinite one's velocity at the disk centre (0.5 for
+    # L = 0.6 R), so the inflow is much too small and the thrust too large, and the wake
+    # never reaches the ground, so the ground effect is too weak
+    assert row["CT_oge"] > 1.2 * 0.0046
+    assert row["T_over_T_oge"]["1"] - 1.0 < 0.5 * (1.12 - 1.0)
+
+
+def test_fidelity_command_refuses_a_reference_without_ct(tmp_path, capsys):
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps({"something": 1}))
+    assert main(["fidelity", "--presets", "short-wake", "--reference-json", str(path)]) == 2
+    assert "reference_json" in capsys.readouterr().err

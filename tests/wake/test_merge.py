@@ -1,0 +1,66 @@
+"""Merging old particles (rotor_gym/wake/merge.py): what it conserves, and that the solver uses it."""
+
+import numpy as np
+import pytest
+
+from rotor_gym import Simulation, SolverSettings, get_rotor
+from rotor_gym.wake.merge import merge_groups
+
+
+def _particles(n, seed=0):
+    rng = np.random.default_rng(seed)
+    pos = rng.normal(size=(3, n))
+    alpha = rng.normal(size=(3, n))
+    sigma = rng.uniform(0.05, 0.2, n)
+    birth = rng.uniform(0.0, 40.0, n)
+    blade = rng.integers(0, 2, n).astype(np.int32)
+    span = rng.integers(0, 3, n).astype(np.int32)
+    return pos, alpha, sigma, birth, blade, span, np.zeros(n, dtype=bool)
+
+
+def test_merging_conserves_total_strength_and_the_centre_of_vorticity():
+    pos, alpha, sigma, birth, blade, span, merged = _particles(400)
+    out = merge_groups(60, 12, 1.0, 4, pos, alpha, sigma, birth, blade, span, merged)
+    p2, a2, s2, b2, bl2, sp2, m2, removed = out
+    assert removed > 100 and p2.shape[1] == 400 - removed
+    np.testing.assert_allclose(a2.sum(axis=1), alpha.sum(axis=1), rtol=0, atol=1e-12)
+    # per group: the merged particle sits at the |alpha|-weighted centre of its members
+    group = np.floor(birth / 4).astype(int)
+    ready = 60 - (group + 1) * 4 >= 12
+    for g, b, s in {(g, b, s) for g, b, s in zip(group[ready], blade[ready], span[ready])}:
+        members = ready & (group == g) & (blade == b) & (span == s)
+        w = np.linalg.norm(alpha[:, members], axis=0)
+        centre = (pos[:, members] * w).sum(axis=1) / w.sum()
+        hit = np.nonzero(m2 & (bl2 == b) & (sp2 == s) & np.all(np.isclose(p2, centre[:, None], atol=1e-12), axis=0))[0]
+        assert hit.size == 1
+        # the core is the group's second moment: sum w (sigma^2 + |x - centre|^2), w = |alpha|/sum|alpha|
+        d2 = np.sum((pos[:, members] - centre[:, None]) ** 2, axis=0)
+        assert s2[hit[0]] ** 2 == pytest.approx(np.sum(w * (sigma[members] ** 2 + d2)) / w.sum(), rel=1e-12)
+    # particles not ready are untouched and in their order
+    np.testing.assert_array_equal(p2[:, ~m2], pos[:, ~ready])
+
+
+def test_nothing_merges_before_its_age_and_merged_particles_stay():
+    pos, alpha, sigma, birth, blade, span, merged = _particles(50)
+    out = merge_groups(0, 12, 1.0, 4, pos, alpha, sigma, birth, blade, span, merged)
+    assert out[-1] == 0
+    merged[:] = True
+    out = merge_groups(1000, 12, 1.0, 4, pos, alpha, sigma, birth, blade, span, merged)
+    assert out[-1] == 0
+
+
+def test_the_solver_merges_old_particles():
+    settings = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_wake_age_revs=4.0, merge_age_revs=1.0)
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, settings)
+    plain = Simulation(get_rotor("caradonna-tung"), 8.0, settings.with_(merge_age_revs=None))
+    sim.run(3.0)
+    plain.run(3.0)
+    assert sim.n_merged > 0 and sim.n_particles < plain.n_particles
+    assert np.all(np.isfinite(sim.p_alpha)) and np.any(sim.p_merged)
+
+
+def test_merge_settings_are_validated():
+    with pytest.raises(ValueError, match="merge_steps"):
+        SolverSettings(merge_steps=1)
+    with pytest.raises(ValueError, match="merge_age_revs"):
+        SolverSettings(merge_age_revs=-1.0)

@@ -231,13 +231,14 @@ def env_timing(quick: bool) -> dict:
     """RotorGroundEffect-v0: steps/s per fidelity after the JIT warm-up (compile time is in
     "compile"), reset time after the first reset, and steps/s with 2 SubprocVecEnv workers
     (one numba thread each)."""
-    from .envs.landing import RotorGroundEffectEnv, hover_wake
+    from .envs.landing import _HOVER_CACHE, RotorGroundEffectEnv, hover_wake
     from .fidelity import FIDELITIES
 
     n = 50 if quick else 400
     out = {}
     for fidelity in (("fast",) if quick else tuple(FIDELITIES)):
         env = RotorGroundEffectEnv(fidelity=fidelity)
+        _HOVER_CACHE.clear()  # the first reset computes the developed hover wake
         t0 = time.perf_counter()
         env.reset(seed=0)
         first_reset = time.perf_counter() - t0

@@ -1,5 +1,6 @@
 """Closed-form rotor theory used as cross-checks."""
 
+from .bemt import BEMTResult, InflowLag, bemt, bemt_annuli
 from .ground_effect import cheeseman_bennett_power_ratio, cheeseman_bennett_thrust_ratio, hayden_power_ratio
 from .momentum import (
     climb_induced_ratio,
@@ -10,6 +11,10 @@ from .momentum import (
 )
 
 __all__ = [
+    "bemt",
+    "bemt_annuli",
+    "BEMTResult",
+    "InflowLag",
     "cheeseman_bennett_thrust_ratio",
     "cheeseman_bennett_power_ratio",
     "hayden_power_ratio",

@@ -223,7 +223,7 @@ def ground_cost_ratio(quick: bool) -> dict:
         one_step()
         times[ground] = _time(one_step, 3 if quick else 7)
     sim.ground = True
-    return {"n_particles": int(state["p_sigma"].shape[0]), "step_s_with_ground": times[True],
+    return {"n_particles": state.n_particles, "step_s_with_ground": times[True],
             "step_s_without_ground": times[False], "ratio_with_over_without": times[True] / times[False]}
 
 

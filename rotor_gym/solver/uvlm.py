@@ -17,7 +17,6 @@ numba objects, so a simulation pickles.
 
 from __future__ import annotations
 
-import copy
 import math
 
 import numpy as np
@@ -35,6 +34,7 @@ from .loads import Loads, blade_loads
 from .profile import PhaseClock
 from .result import run_simulation
 from .settings import COLLECTIVE_LIMIT_DEG, SolverSettings
+from .state import SolverState
 
 
 class Simulation:
@@ -606,23 +606,15 @@ class Simulation:
             self.p_alpha = np.ascontiguousarray(self.p_alpha[:, keep])
 
     # ------------------------------------------------------------------ state
-    _STATE = ("step_index", "time_s", "azimuth_rad", "collective_deg", "prev_collective_deg", "hub_z",
-              "climb_velocity_m_s", "freestream", "gamma", "gamma_prev", "wake_nodes", "wake_gamma", "wake_birth",
-              "closing_gamma", "last_converted_gamma", "has_converted", "p_pos", "p_alpha", "p_sigma",
-              "p_blade", "p_span", "p_birth", "p_merged", "n_pruned", "n_ground_removed", "n_merged",
-              "max_speed_over_tip")
+    def snapshot(self) -> SolverState:
+        """A deep copy of the whole solver state (solver/state.py: plain numpy arrays and numbers)."""
+        return SolverState.of(self)
 
-    def snapshot(self) -> dict:
-        """A deep copy of the whole solver state (plain numpy arrays and numbers)."""
-        return {k: copy.deepcopy(getattr(self, k)) for k in self._STATE}
-
-    def restore(self, state: dict):
+    def restore(self, state: SolverState):
         """Return to a state taken by snapshot(); the trajectory then repeats exactly."""
-        missing = [k for k in self._STATE if k not in state]
-        if missing:
-            raise ValueError(f"state is missing fields {missing}")
-        for k in self._STATE:
-            setattr(self, k, copy.deepcopy(state[k]))
+        if not isinstance(state, SolverState):
+            raise ValueError(f"state must be a SolverState from snapshot(), got {type(state).__name__}")
+        state.apply_to(self)
         self._influence_key = None
 
     def __getstate__(self):

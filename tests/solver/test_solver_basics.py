@@ -1,5 +1,6 @@
 """Solver contracts: input validation, divergence detection, state round trips."""
 
+import copy
 import pickle
 
 import numpy as np
@@ -71,12 +72,44 @@ def test_translate_moves_hub_and_wake_rigidly_and_refuses_the_ground():
         sim.step()
     before = sim.snapshot()
     sim.translate(0.25)
-    assert sim.hub_z == pytest.approx(before["hub_z"] + 0.25)
-    np.testing.assert_allclose(sim.p_pos[2], before["p_pos"][2] + 0.25)
-    np.testing.assert_allclose(sim.p_pos[:2], before["p_pos"][:2])
-    np.testing.assert_allclose(sim.wake_nodes[..., 2], before["wake_nodes"][..., 2] + 0.25)
+    assert sim.hub_z == pytest.approx(before.hub_z + 0.25)
+    np.testing.assert_allclose(sim.p_pos[2], before.p_pos[2] + 0.25)
+    np.testing.assert_allclose(sim.p_pos[:2], before.p_pos[:2])
+    np.testing.assert_allclose(sim.wake_nodes[..., 2], before.wake_nodes[..., 2] + 0.25)
     with pytest.raises(ValueError, match="ground"):
         sim.translate(-2.0 * sim.R - 0.25)
-    assert sim.hub_z == pytest.approx(before["hub_z"] + 0.25)  # a refused move changes nothing
+    assert sim.hub_z == pytest.approx(before.hub_z + 0.25)  # a refused move changes nothing
     sim.translate(0.1, with_wake=False)
-    np.testing.assert_allclose(sim.p_pos[2], before["p_pos"][2] + 0.25)
+    np.testing.assert_allclose(sim.p_pos[2], before.p_pos[2] + 0.25)
+
+
+def test_the_snapshot_holds_everything_a_step_changes():
+    """Every attribute that step() changes is a field of SolverState, or a cache that
+    restore() invalidates or the next step rebuilds."""
+    from rotor_gym.solver.state import SolverState
+
+    caches = {"_lattice_cache", "_influence_key", "_influence_lu", "_te_convected", "clock"}
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP, height_over_R=1.5)
+    for _ in range(14):
+        sim.step()
+    before = {k: copy.deepcopy(v) for k, v in sim.__dict__.items()}
+    sim.set_controls(collective_deg=9.0, climb_velocity_m_s=-0.5, freestream_m_s=(0.0, 0.0, 0.1))
+    sim.step()
+    changed = set()
+    for k, v in sim.__dict__.items():
+        old = before.get(k)
+        same = (isinstance(v, np.ndarray) and isinstance(old, np.ndarray) and v.shape == old.shape
+                and np.array_equal(v, old)) or (not isinstance(v, np.ndarray) and _equal(v, old))
+        if not same:
+            changed.add(k)
+    assert changed - caches <= set(SolverState.names())
+    assert "p_pos" in changed and "gamma" in changed
+    with pytest.raises(ValueError, match="SolverState"):
+        sim.restore({"p_pos": sim.p_pos})
+
+
+def _equal(a, b):
+    try:
+        return bool(a == b)
+    except (ValueError, TypeError):
+        return False

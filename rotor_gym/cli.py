@@ -16,9 +16,10 @@ def _settings_from_args(args):
     if getattr(args, "fidelity", None):
         from .fidelity import FIDELITIES
 
-        return FIDELITIES[args.fidelity].with_(profile_drag_cd0=args.cd0)
+        settings = FIDELITIES[args.fidelity].with_(profile_drag_cd0=args.cd0)
+        return settings.with_(particle_precision=args.precision) if args.precision else settings
     kw = {"dpsi_deg": args.dpsi, "n_spanwise": args.n_spanwise, "n_chordwise": args.n_chordwise,
-          "profile_drag_cd0": args.cd0}
+          "profile_drag_cd0": args.cd0, "particle_precision": args.precision or "float64"}
     return SolverSettings(**kw)
 
 
@@ -175,6 +176,8 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--n-chordwise", type=int, default=4, help="chordwise rings per blade")
     h.add_argument("--climb-velocity", type=float, default=0.0, help="axial climb velocity, m/s")
     h.add_argument("--cd0", type=float, default=0.0, help="uniform profile-drag coefficient (0: inviscid)")
+    h.add_argument("--precision", choices=("float64", "float32"), default=None,
+                   help="particle-kernel arithmetic (default: float64, or the preset's with --fidelity)")
     h.add_argument("--ramp-revolutions", type=float, default=1.0, help="start-up collective ramp, revolutions")
     h.add_argument("--height", type=float, default=None, metavar="Z_OVER_R",
                    help="hub height over the ground in rotor radii (omit: out of ground effect)")
@@ -197,6 +200,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--n-spanwise", type=int, default=12)
     g.add_argument("--n-chordwise", type=int, default=4)
     g.add_argument("--cd0", type=float, default=0.0)
+    g.add_argument("--precision", choices=("float64", "float32"), default=None,
+                   help="particle-kernel arithmetic (default: float64, or the preset's with --fidelity)")
     g.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     g.add_argument("--plot", metavar="FILE.png", help="write the ratio beside Cheeseman-Bennett and Hayden")
     g.add_argument("--no-progress", action="store_true")

@@ -6,6 +6,7 @@ import sys
 
 import meshio
 import numpy as np
+import pytest
 
 from rotor_gym.cli import main
 
@@ -74,3 +75,17 @@ def test_hover_trim_fields_in_json(capsys):
     assert d["height_over_R"] == 1.5
     assert d["thrust_coefficient_target"] == 0.004
     assert isinstance(d["trim_converged"], bool)
+
+
+def test_hover_precision_option_reaches_the_solver(capsys):
+    args = ["hover", *QUICK, "--json"]
+    assert main(args + ["--precision", "float32"]) == 0
+    single = json.loads(capsys.readouterr().out)
+    assert main(args) == 0
+    double = json.loads(capsys.readouterr().out)
+    assert single["settings"]["particle_precision"] == "float32"
+    assert double["settings"]["particle_precision"] == "float64"
+    assert single["CT"] == pytest.approx(double["CT"], rel=1e-4)
+    assert main(["hover", "--fidelity", "fast", "--precision", "float64", "--revolutions", "0.5", "--json",
+                 "--no-progress"]) == 0
+    assert json.loads(capsys.readouterr().out)["settings"]["particle_precision"] == "float64"

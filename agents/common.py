@@ -71,22 +71,13 @@ def provenance(env_kwargs: dict | None = None) -> dict:
     checkout; `git_dirty` when the tree had changes) and the environment's whole
     LandingConfig, reward weights included, so that a table row can be traced to the code."""
     import dataclasses
-    import subprocess
 
     import rotor_gym
+    from rotor_gym.bench import source_revision
     from rotor_gym.envs.landing import LandingConfig
 
-    root = Path(__file__).resolve().parent.parent
-    commit = dirty = None
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
-                                check=True, timeout=10).stdout.strip() or None
-        dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
-                                    capture_output=True, text=True, check=True, timeout=10).stdout.strip())
-    except (OSError, subprocess.SubprocessError):
-        pass
     config = {k: v for k, v in (env_kwargs or {}).items() if k not in ("fidelity", "render_mode")}
-    return {"rotor_gym_version": rotor_gym.__version__, "git_commit": commit, "git_dirty": dirty,
+    return {"rotor_gym_version": rotor_gym.__version__, **source_revision(),
             "env_config": dataclasses.asdict(LandingConfig(**config))}
 
 

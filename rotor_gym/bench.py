@@ -45,20 +45,21 @@ def machine() -> dict:
 
 
 def source_revision() -> dict:
-    """The git commit of the source tree rotor_gym runs from, and whether it had changes
-    (None outside a checkout): recorded with every result."""
+    """The git commit of the source tree rotor_gym runs from, and whether its tracked files
+    had changes (both None outside a checkout, or where git does not answer): recorded with
+    every result."""
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[1]
+    commit = dirty = None
     try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True, timeout=10)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root, capture_output=True,
-                               text=True, timeout=10)
+        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
+                                check=True, timeout=10).stdout.strip() or None
+        dirty = bool(subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                                    capture_output=True, text=True, check=True, timeout=10).stdout.strip())
     except (OSError, subprocess.SubprocessError):
-        return {"git_commit": None, "git_dirty": None}
-    if commit.returncode != 0:
-        return {"git_commit": None, "git_dirty": None}
-    return {"git_commit": commit.stdout.strip(), "git_dirty": bool(dirty.stdout.strip())}
+        pass
+    return {"git_commit": commit, "git_dirty": dirty}
 
 
 def warm_up(ground: bool = True) -> float:

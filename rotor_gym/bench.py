@@ -228,6 +228,23 @@ def ground_cost_ratio(quick: bool) -> dict:
             "step_s_without_ground": times[False], "ratio_with_over_without": times[True] / times[False]}
 
 
+def env_step_rate(env, steps: int, next_action, reset_seed: int = 0) -> float:
+    """Steps/s of an environment after reset(): 10 steps of warm-up, then the median of five
+    blocks of steps // 5 (the machine is shared and noisy); an episode that ends inside a
+    block is reset with seed reset_seed + block."""
+    for _ in range(10):
+        env.step(next_action())
+    rates = []
+    for block in range(5):
+        t0 = time.perf_counter()
+        for _ in range(steps // 5):
+            _, _, terminated, truncated, _ = env.step(next_action())
+            if terminated or truncated:
+                env.reset(seed=reset_seed + block)
+        rates.append((steps // 5) / (time.perf_counter() - t0))
+    return statistics.median(rates)
+
+
 def env_timing(quick: bool) -> dict:
     """RotorGroundEffect-v0: steps/s per fidelity after the JIT warm-up (compile time is in
     "compile"), reset time after the first reset, and steps/s with 2 SubprocVecEnv workers
@@ -244,17 +261,7 @@ def env_timing(quick: bool) -> dict:
         env.reset(seed=0)
         first_reset = time.perf_counter() - t0
         action = np.zeros(1, dtype=np.float32)
-        for _ in range(10):
-            env.step(action)
-        rates = []
-        for block in range(5):  # the median of five blocks: the machine is shared and noisy
-            t0 = time.perf_counter()
-            for _ in range(n // 5):
-                _, _, terminated, truncated, _ = env.step(action)
-                if terminated or truncated:
-                    env.reset(seed=block)
-            rates.append((n // 5) / (time.perf_counter() - t0))
-        rate = statistics.median(rates)
+        rate = env_step_rate(env, n, lambda: action, reset_seed=0)
         resets = [_time(lambda: env.reset(seed=1), 1) for _ in range(5)]
         out[fidelity] = {"steps_per_s": rate, "first_reset_s": first_reset, "reset_s": statistics.median(resets),
                          "particles": int(env.sim.n_particles),

@@ -109,26 +109,16 @@ def measure(settings, *, revolutions: float | None = None, average_revs: float |
 
 def env_steps_per_s(fidelity: str, steps: int = 400, seed: int = 0) -> float:
     """RotorGroundEffect-v0 steps/s at a preset, random actions, median of five blocks."""
-    import statistics
-    import time
-
+    from .bench import env_step_rate
     from .envs.landing import RotorGroundEffectEnv
 
     env = RotorGroundEffectEnv(fidelity=fidelity)
     env.reset(seed=seed)
     env.action_space.seed(seed)
-    for _ in range(10):
-        env.step(env.action_space.sample())
-    rates = []
-    for block in range(5):
-        t0 = time.perf_counter()
-        for _ in range(steps // 5):
-            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
-            if terminated or truncated:
-                env.reset(seed=seed + block + 1)
-        rates.append((steps // 5) / (time.perf_counter() - t0))
-    env.close()
-    return statistics.median(rates)
+    try:
+        return env_step_rate(env, steps, env.action_space.sample, reset_seed=seed + 1)
+    finally:
+        env.close()
 
 
 def compare(measured: dict, reference: dict) -> dict:

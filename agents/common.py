@@ -46,7 +46,8 @@ def limit_threads(n_workers: int, threads_per_worker: int | None = None) -> int:
     """Numba threads per environment worker so that workers x threads <= cores.
 
     Limits this process's solver-kernel threads (rotor_gym.kernels.set_threads), numba
-    threads (numba.set_num_threads, a runtime mask) and torch threads, and returns the count; `worker_environment` passes it to worker processes.
+    threads (numba.set_num_threads, a runtime mask) and torch threads, and returns the
+    count; `worker_environment` passes it to worker processes.
     This process's NUMBA_NUM_THREADS is left alone: numba re-reads it whenever it compiles
     and refuses a value that differs from the thread pool it already launched.
     """

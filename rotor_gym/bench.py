@@ -162,8 +162,10 @@ def step_profile(fidelity: str | None, steps: int = 60) -> dict:
         from .envs.landing import LandingConfig, hover_wake
         from .fidelity import preset
 
-        snap = hover_wake(fidelity, LandingConfig())[0]
-        sim = Simulation(get_rotor("caradonna-tung"), 8.0, preset(fidelity), height_over_R=LandingConfig().start_height_over_R[1])
+        config = LandingConfig()
+        snap = hover_wake(fidelity, config)[0]
+        sim = Simulation(get_rotor(config.rotor), config.hover_collective_deg, preset(fidelity),
+                         height_over_R=config.start_height_over_R[1])
         sim.restore(snap)
     sim.clock.enable()
     for _ in range(steps):

@@ -8,6 +8,7 @@ import sys
 
 from . import __version__
 from .fidelity import FIDELITIES as FIDELITY_NAMES
+from .kernels.particles import PRECISIONS
 
 
 def _settings_from_args(args):
@@ -129,8 +130,8 @@ def cmd_fidelity(args):
     table = fidelity_table(names, reference=reference, reference_revolutions=args.reference_revolutions,
                            progress=None if args.json else (lambda msg: print(msg, file=sys.stderr)))
     if args.reference_json:
-        table["reference_source"] = {"file": args.reference_json,
-                                     **{k: data.get(k) for k in ("git_commit", "git_dirty", "machine", "wall_s", "command")}}
+        kept = ("git_commit", "git_dirty", "machine", "wall_s", "command")
+        table["reference_source"] = {"file": args.reference_json, **{k: data.get(k) for k in kept}}
     if args.plot:
         plot_fidelity(table, args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
@@ -176,7 +177,7 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--n-chordwise", type=int, default=4, help="chordwise rings per blade")
     h.add_argument("--climb-velocity", type=float, default=0.0, help="axial climb velocity, m/s")
     h.add_argument("--cd0", type=float, default=0.0, help="uniform profile-drag coefficient (0: inviscid)")
-    h.add_argument("--precision", choices=("float64", "float32"), default=None,
+    h.add_argument("--precision", choices=PRECISIONS, default=None,
                    help="particle-kernel arithmetic (default: float64, or the preset's with --fidelity)")
     h.add_argument("--ramp-revolutions", type=float, default=1.0, help="start-up collective ramp, revolutions")
     h.add_argument("--height", type=float, default=None, metavar="Z_OVER_R",
@@ -200,7 +201,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--n-spanwise", type=int, default=12)
     g.add_argument("--n-chordwise", type=int, default=4)
     g.add_argument("--cd0", type=float, default=0.0)
-    g.add_argument("--precision", choices=("float64", "float32"), default=None,
+    g.add_argument("--precision", choices=PRECISIONS, default=None,
                    help="particle-kernel arithmetic (default: float64, or the preset's with --fidelity)")
     g.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     g.add_argument("--plot", metavar="FILE.png", help="write the ratio beside Cheeseman-Bennett and Hayden")

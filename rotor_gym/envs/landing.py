@@ -136,8 +136,8 @@ class RotorGroundEffectEnv(gym.Env):
     fidelity), so the thrust carries the ground effect, the wake's lag and its unsteadiness.
 
     The vehicle's mass is set so that it hovers at `hover_collective_deg` (8 deg) at the
-    top of the start band (2.6 R, the ground present: about 1 % of ground effect there); the rotor turns at constant speed (a governor), so the
-    torque is what the engine supplies; the gear touches the ground when the hub is
+    top of the start band (2.6 R, the ground present: about 1 % of ground effect there);
+    the rotor turns at constant speed (a governor), so the torque is what the engine supplies; the gear touches the ground when the hub is
     `touchdown_height_over_R` (0.6 R) above it.
 
     ## Action Space
@@ -322,8 +322,7 @@ class RotorGroundEffectEnv(gym.Env):
         # semi-implicit Euler on m h'' = T - m g; the solver moved the hub with the old speed
         if failure is None:
             self.vz += (thrust / self.mass - G) * dt
-            # the solver moved the hub with the old speed; it moves with the updated one
-            sim.translate((self.vz - vz_before) * dt, with_wake=False)
+            sim.translate((self.vz - vz_before) * dt, with_wake=False)  # the hub moves with the updated speed
             self.h_over_R = sim.hub_z / self.R
         self.thrust, self.torque = thrust, torque
         self.steps += 1

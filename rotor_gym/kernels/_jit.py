@@ -38,6 +38,7 @@ BLOCK = 8
 # Below this many interactions one thread is faster than handing work to others.
 SERIAL_WORK = 50_000
 
+
 class _KernelClock:
     """Wall time spent in run_blocks while enabled (solver/profile.py)."""
 
@@ -73,9 +74,7 @@ def with_constants(fn, suffix: str, **constants):
 
 
 _CORES = os.cpu_count() or 1
-
-
-_threads: int | None = None
+_threads: int | None = None  # set_threads(n)
 
 
 def set_threads(n: int | None) -> None:

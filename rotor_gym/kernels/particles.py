@@ -44,7 +44,7 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
     blk_lo..blk_hi. The arithmetic is in the dtype of the inputs (float64, or
     float32 for the single-precision path); consts holds the constants (0, 1/2, 1, 5/2, 7/2, 3)
     in that dtype, so that no literal promotes it. Outputs are float64. `block` is a
-    compile-time constant: the float32 twin is compiled with twice the float64 block.
+    compile-time constant of each compiled twin (_BLOCKS).
     """
     zero = consts[0]
     half = consts[1]
@@ -137,8 +137,6 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
             if i >= grad_from:
                 for c in range(9):
                     g_out[c, i - grad_from] += INV_FOUR_PI * acc[3 + c, k]
-
-
 
 
 def with_images(pos, alpha, sig2):

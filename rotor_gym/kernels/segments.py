@@ -11,8 +11,9 @@ with K = 1/|r1 x r2|^2 for the singular (Katz-Plotkin) segment, and for the core
 A point within eps*|r0| of an end point gets nothing from that segment; the singular
 segment also gives nothing within eps*|r0| of its line.
 
-Images in the ground plane z = 0 use the reflect-evaluate-reflect identity
-u_img(x) = R u(R x), R = diag(1, 1, -1), so no image geometry is stored.
+Images in the ground plane z = 0, u_img(x) = R u(R x), R = diag(1, 1, -1): the velocity
+kernels take them as segments of their own (segment_images: R x1 to R x2 with -G); the
+influence matrix, built once per collective and height, reflects the point instead.
 """
 
 from __future__ import annotations

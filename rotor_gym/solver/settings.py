@@ -64,8 +64,9 @@ class SolverSettings:
         a fraction of the near wake. Off at the defaults; the fidelity presets use it.
     particle_precision = 'float64'
         Arithmetic of the particle kernel, the dominant cost: 'float32' runs about twice
-        the interactions per second; the loads of one step from the same state stay within
-        1e-4 of float64 (tests/solver/test_precision.py). State and everything else stay float64.
+        the interactions per second; from the same developed wake the loads stay within
+        1e-6 of float64 over four revolutions (tests/solver/test_precision.py holds one
+        revolution to 1e-5). State and everything else stay float64.
     max_speed_over_tip = 20
         A particle or wake node faster than this many tip speeds is taken as divergence.
     profile_drag_cd0 = 0

@@ -53,7 +53,8 @@ def merge_groups(step_index: int, steps_per_rev: int, merge_age_revs: float, mer
     w = np.linalg.norm(a, axis=0)
     wsum = np.bincount(inverse, weights=w, minlength=ng)
     # a group whose strengths are all zero is weighted equally
-    wsafe = np.where(wsum[inverse] > 0.0, w / np.where(wsum[inverse] > 0.0, wsum[inverse], 1.0),
+    strong = wsum > 0.0
+    wsafe = np.where(strong[inverse], w / np.where(strong, wsum, 1.0)[inverse],
                      1.0 / np.bincount(inverse, minlength=ng)[inverse])
     new_alpha = np.stack([np.bincount(inverse, weights=a[c], minlength=ng) for c in range(3)])
     x = pos[:, idx]

@@ -22,13 +22,6 @@ from .. import _checks
 from .settings import COLLECTIVE_LIMIT_DEG
 
 
-def bemt_collective_deg(ct: float, solidity: float, climb_ratio: float = 0.0) -> float:
-    """Collective for a thrust coefficient by uniform-inflow blade-element momentum theory."""
-    lam = 0.5 * climb_ratio + math.sqrt((0.5 * climb_ratio) ** 2 + ct / 2.0)
-    theta = 3.0 * (2.0 * ct / (solidity * 2.0 * math.pi) + lam / 2.0)
-    return math.degrees(theta)
-
-
 def thrust_slope_per_deg(ct: float, solidity: float) -> float:
     sa = solidity * 2.0 * math.pi
     lam = math.sqrt(max(ct, 1e-6) / 2.0)

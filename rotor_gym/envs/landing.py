@@ -394,8 +394,9 @@ class RotorGroundEffectEnv(gym.Env):
         R = self.R
         sim = self.sim
         if sim is not None:
-            p = sim.p_pos / R
-            mag = np.linalg.norm(sim.p_alpha, axis=0)
+            wake = sim.particles()
+            p = wake["pos"] / R
+            mag = np.linalg.norm(wake["alpha"], axis=0)
             ax.scatter(p[0], p[2], c=mag, s=2, cmap="viridis")
             h = sim.hub_z / R
             ax.plot([-1, 1], [h, h], "k-", lw=3)

@@ -45,21 +45,22 @@ def write_vtk(sim, directory, *, step: int | None = None) -> list[Path]:
     paths = [directory / f"blades{suffix}.vtu", directory / f"particles{suffix}.vtu"]
     _write_atomic(blades, paths[0])
 
-    n = sim.n_particles
+    wake = sim.particles()  # every blade's, also under blade symmetry
+    n = wake["sigma"].shape[0]
     dpsi_deg = np.degrees(sim.omega * sim.dt)
-    age_deg = (sim.step_index - sim.p_birth) * dpsi_deg
-    ppts = sim.p_pos.T.copy() if n else np.zeros((0, 3))
+    age_deg = (sim.step_index - wake["birth"]) * dpsi_deg
+    ppts = wake["pos"].T.copy() if n else np.zeros((0, 3))
     particles = meshio.Mesh(
         ppts,
         [("vertex", np.arange(n, dtype=np.int64).reshape(-1, 1))],
         point_data={
-            "alpha": sim.p_alpha.T.copy() if n else np.zeros((0, 3)),
-            "alpha_magnitude": np.linalg.norm(sim.p_alpha, axis=0),
-            "sigma": sim.p_sigma.copy(),
+            "alpha": wake["alpha"].T.copy() if n else np.zeros((0, 3)),
+            "alpha_magnitude": np.linalg.norm(wake["alpha"], axis=0),
+            "sigma": wake["sigma"].copy(),
             "age_deg": age_deg,
-            "blade": sim.p_blade.astype(np.int32),
-            "span_index": sim.p_span.astype(np.int32),
-            "birth_step": sim.p_birth.copy(),
+            "blade": wake["blade"].astype(np.int32),
+            "span_index": wake["span"].astype(np.int32),
+            "birth_step": wake["birth"].copy(),
         },
     )
     _write_atomic(particles, paths[1])

@@ -32,12 +32,16 @@ class Loads:
 
 def blade_loads(sim, geo, bound, u_mid) -> Loads:
     """Loads of simulation `sim` at its current time from the induced velocity u_mid at the
-    bound-segment midpoints (geo: its blade geometry, bound: its bound segments)."""
+    bound-segment midpoints (geo: its blade geometry, bound: its bound segments).
+
+    u_mid covers the first sim.nw blades' segments: every blade, or with blade symmetry
+    blade 0 alone, whose forces then stand for each of the sim.nb identical blades."""
     lat = geo["lattice"]
-    nb, nc, nsw, nh = sim.nb, sim.nc, sim.nsw, sim.n_hub
+    nb, nc, nsw, nh = sim.nw, sim.nc, sim.nsw, sim.n_hub
     hub = sim.hub
-    x1b, x2b, gb = bound
-    per_blade = x1b.shape[0] // nb
+    per_blade = bound[0].shape[0] // sim.nb
+    n = nb * per_blade
+    x1b, x2b, gb = (a[:n] for a in bound)
     n_span_seg = (nc + 1) * nsw
     gb = gb.copy()
     if sim.wake_gamma.shape[1] > 0:
@@ -56,17 +60,19 @@ def blade_loads(sim, geo, bound, u_mid) -> Loads:
         mask = np.concatenate([hub_seg.ravel(), np.zeros(nc * (nsw + 1), dtype=bool)])
         force[np.tile(mask, nb)] = 0.0
     # unsteady term, rho dG/dt A n per panel, at the panel centres
-    dgdt = (sim.gamma - sim.gamma_prev) / sim.dt
+    dgdt = (sim.gamma[:nb] - sim.gamma_prev[:nb]) / sim.dt
     area = lat.areas[None]
-    centres = 0.25 * (geo["panel_nodes"][:, :-1, :-1] + geo["panel_nodes"][:, :-1, 1:]
-                      + geo["panel_nodes"][:, 1:, :-1] + geo["panel_nodes"][:, 1:, 1:])
-    f_unst = sim.rho * (dgdt * area)[..., None] * geo["normals"]
+    pn = geo["panel_nodes"][:nb]
+    centres = 0.25 * (pn[:, :-1, :-1] + pn[:, :-1, 1:] + pn[:, 1:, :-1] + pn[:, 1:, 1:])
+    f_unst = sim.rho * (dgdt * area)[..., None] * geo["normals"][:nb]
     # math.fsum: exactly rounded, so the totals do not depend on memory alignment
     # (numpy's SIMD sums do), and seeded runs repeat to the last bit
     thrust = math.fsum(force[:, 2]) + math.fsum(f_unst[..., 2].ravel())
     mom = np.cross(mid - hub, force)
     mom_u = np.cross(centres - hub, f_unst)
     torque = -(math.fsum(mom[:, 2]) + math.fsum(mom_u[..., 2].ravel()))
+    thrust *= sim.nb // nb
+    torque *= sim.nb // nb
 
     # strips of blade 0: spanwise segments go to their strip, streamwise ones half/half
     f0 = force[:per_blade]
@@ -95,7 +101,7 @@ def blade_loads(sim, geo, bound, u_mid) -> Loads:
         # torque is 1/2 rho Omega^2 c cd0 times the integral of r^3 over the strip
         rn = lat.span_nodes_m
         r4 = np.abs(rn[1:] ** 4 - rn[:-1] ** 4) / 4.0
-        torque += nb * math.fsum(0.5 * sim.rho * sim.omega**2 * chord * cd0 * r4)
+        torque += sim.nb * math.fsum(0.5 * sim.rho * sim.omega**2 * chord * cd0 * r4)
     gamma_strip = sim.gamma[0, -1].copy()
     power = torque * sim.omega
     A = math.pi * sim.R**2

@@ -8,6 +8,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .. import _checks
 from ..theory.momentum import figure_of_merit
 
 
@@ -61,8 +62,11 @@ def _finite_or_none(value):
 def tip_vortex_path(sim, blade: int = 0) -> dict:
     """Tip-vortex path of one blade: buffer tip nodes, then particles tagged at the tip.
 
-    Wake age in degrees; r/R from the shaft; z/R positive below the rotor plane.
+    Wake age in degrees; r/R from the shaft; z/R positive below the rotor plane (under
+    blade symmetry every blade's path is blade 0's rotated, the same r and z).
     """
+    _checks.integer("blade", blade, 0, sim.nb - 1)
+    blade = blade % sim.nw
     R = sim.R
     dpsi = math.degrees(sim.omega * sim.dt)
     geo = sim.blade_geometry()

@@ -67,6 +67,14 @@ class SolverSettings:
         the interactions per second; from the same developed wake the loads stay within
         1e-6 of float64 over four revolutions (tests/solver/test_precision.py holds one
         revolution to 1e-5). State and everything else stay float64.
+    blade_symmetry = True
+        In axial flight (hover, climb, descent, a ground plane normal to the shaft, a
+        vertical gust) the flow of an N-bladed rotor repeats every 1/N turn, so only blade
+        0's wake is stored and advanced; the other blades' bound rings and wakes enter as
+        sources rotated by 2 pi b/N. Velocities are computed at 1/N of the targets, the
+        same equations at 1/N of the cost (tests/solver/test_symmetry.py: the loads
+        match the full N-blade step to round-off). Flow with a component in the rotor
+        plane needs blade_symmetry=False; it is ignored for one blade or a fixed wing.
     max_speed_over_tip = 20
         A particle or wake node faster than this many tip speeds is taken as divergence.
     profile_drag_cd0 = 0
@@ -95,6 +103,7 @@ class SolverSettings:
     merge_age_revs: float | None = None
     merge_steps: int = 2
     particle_precision: str = "float64"
+    blade_symmetry: bool = True
     max_speed_over_tip: float = 20.0
     profile_drag_cd0: float = 0.0
 
@@ -113,8 +122,9 @@ class SolverSettings:
         _checks.choice("stretching", self.stretching, STRETCHING)
         _checks.in_range("relaxation", self.relaxation, 0.0, 1.0)
         _checks.choice("root_vortex", self.root_vortex, ROOT_VORTEX)
-        if not isinstance(self.free_wake, bool):
-            raise ValueError(f"free_wake must be True or False, got {self.free_wake!r}")
+        for name in ("free_wake", "blade_symmetry"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if self.max_wake_age_revs is not None:
             _checks.in_range("max_wake_age_revs", self.max_wake_age_revs, 0.1, 1000.0)
         _checks.in_range("wake_fade_revs", self.wake_fade_revs, 0.0, 100.0)

@@ -74,9 +74,6 @@ class Simulation:
         self._check_collective(collective_deg)
         self.climb_velocity_m_s = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
         v = np.asarray(freestream_m_s, dtype=float)
-        if v.shape != (3,) or not np.all(np.isfinite(v)):
-            raise ValueError(f"freestream_m_s must be 3 finite numbers, got {freestream_m_s!r}")
-        self.freestream = v
         self.omega = float(rotor.omega_rad_s)
         if dt_s is None:
             if self.omega <= 0.0:
@@ -87,6 +84,12 @@ class Simulation:
         self.R = float(rotor.radius_m)
         self.rho = float(rotor.air_density_kg_m3)
         self.nb = int(rotor.n_blades)
+        # blade symmetry (settings): the wake of blade 0 alone is stored; nw blades' wakes
+        self.symmetric = s.blade_symmetry and self.nb > 1 and self.omega > 0.0
+        self.nw = 1 if self.symmetric else self.nb
+        self._copies = self.nb // self.nw  # copies of each stored wake element in the flow
+        self._blade_rotations = np.array([rotation_z(2.0 * math.pi * b / self.nb) for b in range(1, self.nb)])
+        self.freestream = self._checked_freestream(v, freestream_m_s)
         self.nc = s.n_chordwise
         self.ns = s.n_spanwise
         # With the hub-vortex root model the vortex grids carry one more strip, from the
@@ -117,11 +120,11 @@ class Simulation:
         self.hub_z = float(h)
         self.gamma = np.zeros((self.nb, self.nc, self.ns))
         self.gamma_prev = np.zeros_like(self.gamma)
-        self.wake_nodes = np.zeros((self.nb, 0, self.nsw + 1, 3))
-        self.wake_gamma = np.zeros((self.nb, 0, self.nsw))
+        self.wake_nodes = np.zeros((self.nw, 0, self.nsw + 1, 3))
+        self.wake_gamma = np.zeros((self.nw, 0, self.nsw))
         self.wake_birth = np.zeros(0, dtype=np.int64)
-        self.closing_gamma = np.zeros((self.nb, self.nsw))
-        self.last_converted_gamma = np.zeros((self.nb, self.nsw))
+        self.closing_gamma = np.zeros((self.nw, self.nsw))
+        self.last_converted_gamma = np.zeros((self.nw, self.nsw))
         self.has_converted = False
         self.p_pos = np.zeros((3, 0))
         self.p_alpha = np.zeros((3, 0))
@@ -144,6 +147,34 @@ class Simulation:
     def _check_collective(collective_deg):
         _checks.in_range("collective_deg", collective_deg, -COLLECTIVE_LIMIT_DEG, COLLECTIVE_LIMIT_DEG)
 
+    def _checked_freestream(self, v, given):
+        if v.shape != (3,) or not np.all(np.isfinite(v)):
+            raise ValueError(f"freestream_m_s must be 3 finite numbers, got {given!r}")
+        if self.symmetric and (v[0] != 0.0 or v[1] != 0.0):
+            raise ValueError(f"freestream_m_s={given!r} has a component in the rotor plane; allowed with "
+                             "blade_symmetry=True: (0, 0, w) only (set SolverSettings(blade_symmetry=False))")
+        return v
+
+    def _replicate(self, x: np.ndarray, axis: int) -> np.ndarray:
+        """Blade 0's vectors x (3 along `axis`: 0 for (3, N), -1 for (..., 3)) followed by
+        their rotations to blades 1 .. N-1; x itself when the wake is not symmetric."""
+        if not self.symmetric:
+            return x
+        if axis == 0:
+            return np.ascontiguousarray(np.concatenate([x] + [r @ x for r in self._blade_rotations], axis=1))
+        return np.concatenate([x] + [x @ r.T for r in self._blade_rotations], axis=0)
+
+    def particles(self) -> dict:
+        """Every blade's particles (positions (3, N), strengths, cores, blade and span tags,
+        birth steps): the stored ones, with blade symmetry also their rotated copies."""
+        k = self._copies
+        blade = self.p_blade
+        if self.symmetric:
+            blade = np.concatenate([np.full(self._n_stored, b, dtype=np.int32) for b in range(self.nb)])
+        return {"pos": self._replicate(self.p_pos, 0), "alpha": self._replicate(self.p_alpha, 0),
+                "sigma": np.tile(self.p_sigma, k), "blade": blade, "span": np.tile(self.p_span, k),
+                "birth": np.tile(self.p_birth, k)}
+
     def _local(self, collective_deg: float):
         key = round(float(collective_deg), 12)
         lat = self._lattice_cache.get(key)
@@ -165,6 +196,11 @@ class Simulation:
 
     @property
     def n_particles(self) -> int:
+        """Particles in the wake of all blades (with blade symmetry, N x the stored ones)."""
+        return self.p_sigma.shape[0] * self._copies
+
+    @property
+    def _n_stored(self) -> int:
         return self.p_sigma.shape[0]
 
     def _check_clearance(self):
@@ -238,7 +274,7 @@ class Simulation:
         nrows = self.wake_gamma.shape[1]
         if nrows == 0:
             return None
-        for b in range(self.nb):
+        for b in range(self.nw):
             nodes = np.concatenate([te_nodes[b][None], self.wake_nodes[b]], axis=0)
             x1, x2, g = grid_segments(nodes, self.wake_gamma[b])
             xs1.append(x1)
@@ -249,7 +285,9 @@ class Simulation:
                 xs1.append(last[:-1])
                 xs2.append(last[1:])
                 gs.append(self.closing_gamma[b])
-        return np.concatenate(xs1), np.concatenate(xs2), np.concatenate(gs)
+        g = np.concatenate(gs)
+        return (self._replicate(np.concatenate(xs1), -1), self._replicate(np.concatenate(xs2), -1),
+                np.tile(g, self._copies))
 
     def _bound_geometry(self, geo):
         """End points (x1, x2) of the bound segments of every blade, blade by blade."""
@@ -288,12 +326,13 @@ class Simulation:
         return self.p_alpha if w is None else np.ascontiguousarray(self.p_alpha * w)
 
     def _particle_velocity(self, targets, out):
-        if self.n_particles == 0 or targets.shape[0] == 0:
+        if self._n_stored == 0 or targets.shape[0] == 0:
             return
         t = np.ascontiguousarray(targets.T)
         u = np.zeros_like(t)
         g = np.zeros((9, 0))
-        particles_on_points(t, np.full(t.shape[1], -1.0), self.p_pos, self._source_alpha(), self.p_sigma**2,
+        particles_on_points(t, np.full(t.shape[1], -1.0), self._replicate(self.p_pos, 0),
+                            self._replicate(self._source_alpha(), 0), np.tile(self.p_sigma**2, self._copies),
                             self.ground, False, u, g)
         out += u.T
 
@@ -320,10 +359,7 @@ class Simulation:
         if climb_velocity_m_s is not None:
             self.climb_velocity_m_s = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
         if freestream_m_s is not None:
-            v = np.asarray(freestream_m_s, dtype=float)
-            if v.shape != (3,) or not np.all(np.isfinite(v)):
-                raise ValueError(f"freestream_m_s must be 3 finite numbers, got {freestream_m_s!r}")
-            self.freestream = v
+            self.freestream = self._checked_freestream(np.asarray(freestream_m_s, dtype=float), freestream_m_s)
 
     def set_height(self, height_over_R: float):
         """Move the hub to a new height above the ground (ground runs only)."""
@@ -372,6 +408,10 @@ class Simulation:
                 folded = a[..., 1:].copy()
                 folded[..., 0] += a[..., 0]
                 a = folded.reshape(nb * nc * ns, nb * nc * ns)
+            if self.symmetric:
+                # every blade carries blade 0's circulations: blade 0's rows, columns summed over blades
+                n0 = nc * ns
+                a = a[:n0].reshape(n0, nb, n0).sum(axis=1)
             try:
                 factors = lu_factor(np.ascontiguousarray(a))
             except ZeroDivisionError:
@@ -389,9 +429,10 @@ class Simulation:
         clock = self.clock
         clock.start()
         geo = self.blade_geometry()
-        te = geo["ring_nodes"][:, -1]  # (nb, ns+1, 3)
-        col = geo["collocation"].reshape(-1, 3)
-        nrm = geo["normals"].reshape(-1, 3)
+        nw = self.nw  # blades whose velocities are computed: all, or blade 0 with symmetry
+        te = geo["ring_nodes"][:nw, -1]  # (nw, ns+1, 3)
+        col = geo["collocation"][:nw].reshape(-1, 3)
+        nrm = geo["normals"][:nw].reshape(-1, 3)
 
         # Everything but the bound rings is known before the solve, and the particles do not
         # move until the convection: their and the wake filaments' velocity at every target
@@ -399,14 +440,15 @@ class Simulation:
         # kernel call each; the bound rings' follows the solve.
         wake_segs = self._wake_segments(te)
         x1b, x2b = self._bound_geometry(geo)
-        mid = 0.5 * (x1b + x2b)
+        n_mid = x1b.shape[0] * nw // self.nb
+        mid = 0.5 * (x1b[:n_mid] + x2b[:n_mid])
         nodes = np.concatenate([te.reshape(-1, 3), self.wake_nodes.reshape(-1, 3)])
         parts = [col, mid, nodes]
-        with_particles = s.free_wake and self.n_particles > 0
+        with_particles = s.free_wake and self._n_stored > 0
         if with_particles:
             parts.append(self.p_pos.T)
         targets = np.ascontiguousarray(np.concatenate(parts))
-        n_col, n_mid, n_nodes = col.shape[0], mid.shape[0], nodes.shape[0]
+        n_col, n_nodes = col.shape[0], nodes.shape[0]
         n_plain = n_col + n_mid + n_nodes
         # particles see the filaments through half their core squared (the mixing rule)
         tcore2 = np.zeros(targets.shape[0])
@@ -430,7 +472,7 @@ class Simulation:
                 ssig2 = np.concatenate([ssig2, fs2])
             tsig2 = np.concatenate([np.full(n_plain, -1.0), s2])
             up = np.zeros((3, targets.shape[0]))
-            grad = np.zeros((9, self.n_particles))
+            grad = np.zeros((9, self._n_stored))
             particles_on_targets(np.ascontiguousarray(targets.T), tsig2, spos, salpha, ssig2, n_vel, n_plain, up, grad,
                                  s.particle_precision)
             u += up.T
@@ -442,9 +484,11 @@ class Simulation:
         rel = u[:n_col] + self.freestream - self._blade_velocity(col)
         rhs = -np.einsum("ij,ij->i", rel, nrm)
         lu, piv = self._influence(geo)
-        gamma = lu_solve(lu, piv, np.ascontiguousarray(rhs)).reshape(self.nb, self.nc, self.ns)
+        gamma = lu_solve(lu, piv, np.ascontiguousarray(rhs)).reshape(nw, self.nc, self.ns)
         if not np.all(np.isfinite(gamma)):
             raise SolverDivergenceError(n, "bound circulation is not finite")
+        if self.symmetric:
+            gamma = np.tile(gamma, (self.nb, 1, 1))
         self.gamma_prev = self.gamma if n > 0 else np.zeros_like(gamma)
         self.gamma = gamma
         clock.mark("influence matrix and solve")
@@ -460,7 +504,7 @@ class Simulation:
         if grad is not None and s.stretching != "none":
             # the bound filaments' share of the stretching gradient, now that they are known
             fpos, falpha, fs2 = self._filament_particles(bound)
-            particles_on_targets(self.p_pos, self.p_sigma**2, fpos, falpha, fs2, 0, 0, np.zeros((3, self.n_particles)),
+            particles_on_targets(self.p_pos, self.p_sigma**2, fpos, falpha, fs2, 0, 0, np.zeros((3, self._n_stored)),
                                  grad, s.particle_precision)
         clock.mark("filaments in the stretching gradient")
         self._convect(nodes, u[n_col + n_mid:n_plain], u[n_plain:], grad)
@@ -482,7 +526,8 @@ class Simulation:
     def _particle_sources(self):
         """Particle positions, (faded) strengths and cores squared as kernel sources, with
         their images when there is a ground."""
-        pos, alpha, s2 = self.p_pos, self._source_alpha(), self.p_sigma**2
+        pos, alpha = self._replicate(self.p_pos, 0), self._replicate(self._source_alpha(), 0)
+        s2 = np.tile(self.p_sigma**2, self._copies)
         if self.ground:
             return with_images(pos, alpha, s2)
         return pos, np.ascontiguousarray(alpha), s2
@@ -508,9 +553,9 @@ class Simulation:
         and the particles; grad: (9, N) velocity gradient at the particles, or None.
         """
         s = self.settings
-        nb, ns = self.nb, self.nsw
+        nb, ns = self.nw, self.nsw
         nrows = self.wake_nodes.shape[1]
-        npart = self.n_particles
+        npart = self._n_stored
         if not s.free_wake:
             vn = np.broadcast_to(self.freestream, nodes.shape)
             vp = np.broadcast_to(self.freestream[:, None], (3, npart))
@@ -518,6 +563,16 @@ class Simulation:
         else:
             vn = u_nodes + self.freestream
             vp = u_particles.T + self.freestream[:, None]
+            if self._hub_on_axis():
+                # In axial flow of two or more blades the velocity on the shaft axis has no
+                # lateral part (N-fold symmetry), so the hub vortex stays on the axis. Left
+                # to round-off, the blades' coincident hub elements orbit one another inside
+                # their cores at a rate ~ G / sigma^2 far above 1/dt, which explicit Euler
+                # amplifies by sqrt(1 + (rate dt)^2) per step (x35 at the defaults).
+                vn = vn.reshape(nb, -1, ns + 1, 3)
+                vn[:, :, 0, :2] = 0.0
+                vn = vn.reshape(-1, 3)
+                vp[:2, self.p_span < 0] = 0.0
         vmax = 0.0
         if nodes.shape[0]:
             vmax = float(np.max(np.linalg.norm(vn, axis=1)))
@@ -539,16 +594,23 @@ class Simulation:
                 self.p_alpha = stretch_and_relax(self.p_alpha, grad, self.dt, s.stretching, s.relaxation,
                                                  self.step_index)
 
+    def _hub_on_axis(self) -> bool:
+        """Whether the hub strip's inner edge (the shaft axis) is held on the axis: a hub
+        root-vortex model, two or more blades, and no onset flow across the shaft."""
+        return bool(self.n_hub and self.nb > 1 and self.omega > 0.0 and self.freestream[0] == 0.0
+                    and self.freestream[1] == 0.0)
+
     def _shed_and_convert(self, n):
         s = self.settings
         self.wake_nodes = np.concatenate([self._te_convected[:, None], self.wake_nodes], axis=1)
-        self.wake_gamma = np.concatenate([self._gamma_ext(self.gamma)[:, -1][:, None], self.wake_gamma], axis=1)
+        self.wake_gamma = np.concatenate([self._gamma_ext(self.gamma)[:self.nw, -1][:, None], self.wake_gamma],
+                                         axis=1)
         self.wake_birth = np.concatenate([[n], self.wake_birth])
         while self.wake_gamma.shape[1] > self.buffer_rows:
             k = self.wake_gamma.shape[1] - 1
             birth = int(self.wake_birth[k])
             pos, alpha, sigma, blade, span, born = [], [], [], [], [], []
-            for b in range(self.nb):
+            for b in range(self.nw):
                 up = self.wake_nodes[b, k - 1]
                 down = self.wake_nodes[b, k]
                 g = self.wake_gamma[b, k]
@@ -577,16 +639,16 @@ class Simulation:
             self.p_span = np.concatenate([self.p_span] + span)
             self.p_birth = np.concatenate([self.p_birth] + born)
             self.p_merged = np.concatenate([self.p_merged, np.zeros(sum(x.shape[0] for x in sigma), dtype=bool)])
-        if s.merge_age_revs is not None and self.omega > 0 and self.n_particles:
+        if s.merge_age_revs is not None and self.omega > 0 and self._n_stored:
             (self.p_pos, self.p_alpha, self.p_sigma, self.p_birth, self.p_blade, self.p_span, self.p_merged,
              removed) = merge_groups(self.step_index + 1, self.steps_per_revolution, s.merge_age_revs, s.merge_steps,
                                      self.p_pos, self.p_alpha, self.p_sigma, self.p_birth, self.p_blade, self.p_span,
                                      self.p_merged)
-            self.n_merged += removed
+            self.n_merged += removed * self._copies
 
     def _prune(self):
         s = self.settings
-        if self.n_particles == 0:
+        if self._n_stored == 0:
             return
         rotor = self.omega > 0  # a rotor's bounding box is about the shaft; a wing's wake leaves along the stream
         keep, below = prune_mask(
@@ -596,10 +658,10 @@ class Simulation:
             max_radius=s.prune_radius_over_R * self.R if rotor else None, hub_z=self.hub_z,
             max_distance=s.prune_distance_over_R * self.R if rotor else None, ground=self.ground,
             ground_fraction=s.ground_removal_core_fraction)
-        self.n_ground_removed += int(np.count_nonzero(below))
+        self.n_ground_removed += int(np.count_nonzero(below)) * self._copies
         dropped = int(np.count_nonzero(~keep))
         if dropped:
-            self.n_pruned += dropped
+            self.n_pruned += dropped * self._copies
             for name in ("p_sigma", "p_blade", "p_span", "p_birth", "p_merged"):
                 setattr(self, name, getattr(self, name)[keep])
             self.p_pos = np.ascontiguousarray(self.p_pos[:, keep])

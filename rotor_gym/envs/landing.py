@@ -8,7 +8,7 @@ integrates the vertical motion m h'' = T - m g with the thrust it returns.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 import gymnasium as gym
 import numpy as np
@@ -27,7 +27,9 @@ class LandingConfig:
     """Vehicle, task and reward parameters (all validated)."""
 
     rotor: str = "caradonna-tung"
-    hover_collective_deg: float = 8.0  # out-of-ground-effect hover collective: sets the mass
+    # collective at which the vehicle hovers at the top of the start band, the ground
+    # present (hover_wake): sets the mass
+    hover_collective_deg: float = 8.0
     collective_range_deg: tuple = (2.0, 14.0)  # action -1 .. +1
     collective_rate_deg_s: float = 60.0  # actuator rate limit
     touchdown_height_over_R: float = 0.6  # hub height when the gear touches the ground
@@ -69,6 +71,11 @@ class LandingConfig:
 
     def __post_init__(self):
         get_rotor(self.rotor)
+        for name in ("collective_range_deg", "start_height_over_R", "start_sink_rate_m_s", "gust_onset_s",
+                     "gust_length_s"):
+            _pair(name, getattr(self, name))
+        if not isinstance(self.sparse_reward, bool):
+            raise ValueError(f"sparse_reward must be True or False, got {self.sparse_reward!r}")
         _checks.in_range("hover_collective_deg", self.hover_collective_deg, 0.5, 20.0)
         lo, hi = self.collective_range_deg
         _checks.in_range("collective_range_deg[0]", lo, -30.0, 30.0)
@@ -77,9 +84,18 @@ class LandingConfig:
             raise ValueError(f"hover_collective_deg={self.hover_collective_deg} must lie inside collective_range_deg={self.collective_range_deg}")
         _checks.positive("collective_rate_deg_s", self.collective_rate_deg_s)
         _checks.in_range("touchdown_height_over_R", self.touchdown_height_over_R, 0.1, 2.0)
+        _checks.in_range("ceiling_over_R", self.ceiling_over_R, self.touchdown_height_over_R, 10.0, lo_open=True)
         a, b = self.start_height_over_R
         _checks.in_range("start_height_over_R[0]", a, self.touchdown_height_over_R, self.ceiling_over_R, lo_open=True)
         _checks.in_range("start_height_over_R[1]", b, a, self.ceiling_over_R)
+        _checks.in_range("max_climb_m_s", self.max_climb_m_s, 0.0, 20.0, lo_open=True)
+        _checks.in_range("max_sink_m_s", self.max_sink_m_s, 0.0, 20.0, lo_open=True)
+        a, b = self.start_sink_rate_m_s
+        _checks.in_range("start_sink_rate_m_s[0]", a, 0.0, self.max_sink_m_s)
+        _checks.in_range("start_sink_rate_m_s[1]", b, a, self.max_sink_m_s)
+        for name in ("shaping_height", "shaping_speed", "effort_weight", "smoothness_weight", "step_cost",
+                     "touchdown_bonus", "crash_penalty"):
+            _checks.in_range(name, getattr(self, name), 0.0, 1e6)
         _checks.in_range("mass_variation", self.mass_variation, 0.0, 0.5)
         _checks.positive("safe_touchdown_m_s", self.safe_touchdown_m_s)
         _checks.in_range("touchdown_grading", self.touchdown_grading, 0.0, 1.0)
@@ -90,6 +106,18 @@ class LandingConfig:
             _checks.in_range(f"{name}[0]", a, 0.0, 60.0, lo_open=name == "gust_length_s")
             _checks.in_range(f"{name}[1]", b, a, 60.0)
 
+
+def _pair(name, value):
+    """A (low, high) field: two finite numbers."""
+    try:
+        ok = len(value) == 2 and all(math.isfinite(float(v)) for v in value)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ValueError(f"{name} must be two finite numbers (low, high), got {value!r}")
+
+
+CONFIG_FIELDS = tuple(f.name for f in fields(LandingConfig))
 
 _HOVER_CACHE: dict = {}
 
@@ -144,7 +172,9 @@ class RotorGroundEffectEnv(gym.Env):
 
     `Box(-1, 1, (1,), float32)`: the commanded collective, mapped linearly onto
     `collective_range_deg` (2 to 14 deg by default) and followed by an actuator limited to
-    `collective_rate_deg_s` (60 deg/s). Out-of-range actions are clipped.
+    `collective_rate_deg_s` (60 deg/s). Out-of-range actions are clipped; an action that
+    is not one finite number of shape (1,) (None, a wrong shape, NaN or infinity) raises
+    ValueError.
 
     ## Observation Space
 
@@ -203,7 +233,9 @@ class RotorGroundEffectEnv(gym.Env):
     >>> obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+    # one frame per control step: 250 Hz at the default fidelity's 4 ms step (each instance
+    # sets its own fidelity's rate)
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 250}
 
     OBS_LOW = np.array([0.0, -20.0, -5.0, -5.0, -1.5], dtype=np.float32)
     OBS_HIGH = np.array([10.0, 20.0, 10.0, 10.0, 1.5], dtype=np.float32)
@@ -212,6 +244,10 @@ class RotorGroundEffectEnv(gym.Env):
         _checks.choice("fidelity", fidelity, FIDELITIES)
         if render_mode is not None:
             _checks.choice("render_mode", render_mode, self.metadata["render_modes"])
+        unknown = sorted(set(config) - set(CONFIG_FIELDS))
+        if unknown:
+            raise ValueError(f"unknown argument(s) {unknown}; allowed: fidelity, render_mode and the LandingConfig "
+                             f"fields {list(CONFIG_FIELDS)}")
         self.fidelity = fidelity
         self.render_mode = render_mode
         self.config = replace(LandingConfig(), **config)
@@ -221,6 +257,8 @@ class RotorGroundEffectEnv(gym.Env):
         self.observation_space = spaces.Box(self.OBS_LOW, self.OBS_HIGH, dtype=np.float32)
         self.sim: Simulation | None = None
         self.sim_dt = math.radians(FIDELITIES[fidelity].dpsi_deg) / self.rotor.omega_rad_s
+        # one frame per step, in flight time (a recorded video plays in real time)
+        self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.sim_dt)}
         self._fig = None
         self._trace = []
 
@@ -247,6 +285,21 @@ class RotorGroundEffectEnv(gym.Env):
             return c.touchdown_bonus * (1.0 - c.touchdown_grading * v / v_safe)
         return -min(c.crash_penalty, 0.5 * c.touchdown_bonus * (1.0 + (v - v_safe) / v_safe))
 
+    @staticmethod
+    def _action_value(action) -> float:
+        arr = None
+        if action is not None:  # asarray(None, float) would be NaN
+            try:
+                arr = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                pass
+        if arr is None or arr.shape not in ((1,), ()):
+            raise ValueError(f"action must be one number of shape (1,) (the action space), got {action!r}")
+        a = float(arr.reshape(-1)[0])
+        if not math.isfinite(a):
+            raise ValueError(f"action must be finite, got {action!r}")
+        return a
+
     def gust_velocity(self, t: float) -> float:
         """Vertical gust speed (m/s, up positive) at episode time t: a 1 - cos pulse."""
         amp, onset, length = self.gust
@@ -254,9 +307,13 @@ class RotorGroundEffectEnv(gym.Env):
             return 0.0
         return 0.5 * amp * (1.0 - math.cos(2.0 * math.pi * (t - onset) / length))
 
+    def raw_observation(self) -> np.ndarray:
+        """The observation before the clip to the observation space (float64)."""
+        return np.array([self.h_over_R, self.vz, self.thrust / self.weight, self.torque / self.hover_torque,
+                         self._collective_to_unit(self.collective)], dtype=np.float64)
+
     def _observation(self) -> np.ndarray:
-        obs = np.array([self.h_over_R, self.vz, self.thrust / self.weight, self.torque / self.hover_torque,
-                        self._collective_to_unit(self.collective)], dtype=np.float64)
+        obs = self.raw_observation()
         if not np.all(np.isfinite(obs)):
             obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
         return np.clip(obs, self.OBS_LOW, self.OBS_HIGH).astype(np.float32)
@@ -297,9 +354,7 @@ class RotorGroundEffectEnv(gym.Env):
         sim = self.sim
         if sim is None:
             raise RuntimeError("call reset() before step()")
-        a = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
-        if not math.isfinite(a):
-            a = 0.0
+        a = self._action_value(action)
         dt = sim.dt
         command = self._collective_from_action(a)
         max_step = c.collective_rate_deg_s * dt
@@ -363,7 +418,7 @@ class RotorGroundEffectEnv(gym.Env):
                 info["failure"] = failure
             elif out:
                 info["failure"] = "left_envelope"
-        self._trace.append((sim.time_s, float(self.h_over_R), float(thrust / self.weight)))
+        self._trace.append((self.t, float(self.h_over_R), float(thrust / self.weight)))
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
@@ -380,14 +435,19 @@ class RotorGroundEffectEnv(gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        import matplotlib
-
-        if self.render_mode == "rgb_array":
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
         if self._fig is None:
-            self._fig, self._axes = plt.subplots(1, 2, figsize=(8, 4), gridspec_kw={"width_ratios": [3, 2]})
+            if self.render_mode == "human":
+                import matplotlib.pyplot as plt
+
+                self._fig = plt.figure(figsize=(8, 4))
+            else:
+                # an off-screen figure of its own: the user's pyplot backend is left alone
+                from matplotlib.backends.backend_agg import FigureCanvasAgg
+                from matplotlib.figure import Figure
+
+                self._fig = Figure(figsize=(8, 4))
+                FigureCanvasAgg(self._fig)
+            self._axes = self._fig.subplots(1, 2, gridspec_kw={"width_ratios": [3, 2]})
         ax, tr = self._axes
         ax.clear()
         tr.clear()
@@ -412,6 +472,8 @@ class RotorGroundEffectEnv(gym.Env):
         tr.legend(loc="upper right")
         self._fig.tight_layout()
         if self.render_mode == "human":
+            import matplotlib.pyplot as plt
+
             plt.pause(0.001)
             return None
         self._fig.canvas.draw()
@@ -420,7 +482,8 @@ class RotorGroundEffectEnv(gym.Env):
 
     def close(self):
         if self._fig is not None:
-            import matplotlib.pyplot as plt
+            if self.render_mode == "human":
+                import matplotlib.pyplot as plt
 
-            plt.close(self._fig)
+                plt.close(self._fig)
             self._fig = None

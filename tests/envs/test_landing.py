@@ -132,6 +132,10 @@ def test_observations_stay_in_bounds(policy):
     for _ in range(120):
         a = {"random": rng.uniform(-1, 1, 1), "min": [-1.0], "max": [1.0]}[policy]
         obs, reward, term, trunc, info = env.step(np.asarray(a, dtype=np.float32))
+        # the raw observation: the returned one is clipped to the space, so it cannot fail
+        raw = env.unwrapped.raw_observation()
+        space = env.observation_space
+        assert np.all(raw >= space.low) and np.all(raw <= space.high), raw
         assert env.observation_space.contains(obs) and np.isfinite(reward)
         if term or trunc:
             assert "is_success" in info
@@ -166,6 +170,64 @@ def test_bad_arguments_are_refused():
         RotorGroundEffectEnv(fidelity="ultra")
     with pytest.raises(ValueError, match="touchdown_height_over_R"):
         RotorGroundEffectEnv(touchdown_height_over_R=0.0, **FAST)
+
+
+@pytest.mark.parametrize("field,value,match", [
+    ("start_sink_rate_m_s", (1.0, 0.0), r"start_sink_rate_m_s\[1\].*\[1"),
+    ("max_sink_m_s", -3.0, r"max_sink_m_s.*-3"),
+    ("max_climb_m_s", 0.0, r"max_climb_m_s"),
+    ("collective_range_deg", (1.0, 2.0, 3.0), r"collective_range_deg must be two finite numbers"),
+    ("start_height_over_R", "ab", r"start_height_over_R must be two finite numbers"),
+    ("gust_onset_s", (0.1, float("nan")), r"gust_onset_s must be two finite numbers"),
+    ("ceiling_over_R", 0.3, r"ceiling_over_R"),
+    ("crash_penalty", -1.0, r"crash_penalty"),
+    ("sparse_reward", 1, r"sparse_reward must be True or False"),
+])
+def test_bad_config_fields_name_the_field_and_the_allowed_range(field, value, match):
+    with pytest.raises(ValueError, match=match):
+        RotorGroundEffectEnv(**FAST, **{field: value})
+
+
+def test_an_unknown_keyword_is_a_value_error_listing_the_allowed_fields():
+    with pytest.raises(ValueError, match=r"unknown argument\(s\) \['hover_height'\].*start_height_over_R"):
+        gym.make(ENV_ID, hover_height=2.0, **FAST)
+
+
+@pytest.mark.parametrize("action,match", [(None, r"shape \(1,\)"), ([0.1, 0.2], r"shape \(1,\)"),
+                                          (np.zeros((1, 1)), r"shape \(1,\)"), ("up", r"shape \(1,\)"),
+                                          ([np.nan], "finite"), (np.array([np.inf], np.float32), "finite")])
+def test_a_malformed_action_is_refused(action, match):
+    env = RotorGroundEffectEnv(**FAST)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=match):
+        env.step(action)
+    env.step(np.array([0.1], dtype=np.float32))  # the episode goes on after a refused action
+    env.step(0.1)  # a plain number is one action
+
+
+def test_render_fps_is_the_control_rate_and_the_trace_starts_at_zero():
+    env = RotorGroundEffectEnv(**FAST, render_mode="rgb_array")
+    assert env.metadata["render_fps"] == round(1.0 / env.sim_dt)
+    assert env.metadata["render_fps"] == pytest.approx(1.0 / env.sim_dt, rel=0.01)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(np.zeros(1, dtype=np.float32))
+    times = [t for t, _, _ in env._trace]
+    np.testing.assert_allclose(times, np.arange(4) * env.sim_dt, atol=1e-12)
+    env.close()
+
+
+def test_rgb_array_render_leaves_the_pyplot_backend_alone():
+    import matplotlib
+
+    before = matplotlib.get_backend()
+    env = RotorGroundEffectEnv(**FAST, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.zeros(1, dtype=np.float32))
+    assert env.render().shape[2] == 3
+    env.close()
+    assert matplotlib.get_backend() == before
+    assert "matplotlib.pyplot" not in __import__("sys").modules or matplotlib.get_backend() == before
 
 
 def test_thrust_rises_descending_into_ground_effect_at_fixed_collective():

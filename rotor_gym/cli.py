@@ -8,7 +8,11 @@ import sys
 
 from . import __version__
 from .fidelity import FIDELITIES as FIDELITY_NAMES
+from .errors import SolverDivergenceError
 from .kernels.particles import PRECISIONS
+
+EXIT_BAD_INPUT = 2  # a ValueError: the message names the field, its value and the allowed range
+EXIT_DIVERGED = 3  # the solver diverged (SolverDivergenceError); --json still prints the history
 
 
 def _settings_from_args(args):
@@ -48,8 +52,20 @@ def cmd_hover(args):
     rotor = get_rotor(args.rotor)
     sim = Simulation(rotor, args.collective, _settings_from_args(args), climb_velocity_m_s=args.climb_velocity,
                      height_over_R=args.height)
-    result = sim.run(args.revolutions, ramp_revolutions=min(args.ramp_revolutions, args.revolutions),
-                     progress=not args.no_progress, thrust_coefficient=args.thrust_coefficient)
+    try:
+        result = sim.run(args.revolutions, ramp_revolutions=min(args.ramp_revolutions, args.revolutions),
+                         progress=not args.no_progress, thrust_coefficient=args.thrust_coefficient)
+    except SolverDivergenceError as exc:
+        history = getattr(exc, "history", {})
+        if args.json:
+            print(json.dumps({"diverged": True, "error": str(exc), "rotor": args.rotor,
+                              "collective_deg": args.collective, **history}, allow_nan=False))
+        done = history.get("revolutions_completed")
+        extra = f" after {done:.3g} revolutions" if done is not None else ""
+        print(f"rotor-gym: error: {exc}{extra}", file=sys.stderr)
+        return EXIT_DIVERGED
+    if result.transient is not None:
+        print(f"rotor-gym: warning: C_T, C_Q and FM are transient, not results: {result.transient}", file=sys.stderr)
     if args.vtk:
         paths = write_vtk(sim, args.vtk)
         print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
@@ -63,7 +79,9 @@ def cmd_hover(args):
     if result.thrust_coefficient_target is not None:
         state = "converged" if result.trim_converged else "NOT converged"
         print(f"trim             C_T target {result.thrust_coefficient_target:g}: {state}, collective {result.collective_deg:.3f} deg")
-    print(f"C_T              {result.CT:.6f}   (variation over the last revolution {100 * result.CT_last_rev_variation:.2f} %)")
+    note = "   TRANSIENT (see the warning)" if result.transient is not None else ""
+    print(f"C_T              {result.CT:.6f}   (variation over the last revolution "
+          f"{100 * result.CT_last_rev_variation:.2f} %){note}")
     print(f"C_Q = C_P        {result.CQ:.7f}")
     print(f"figure of merit  {result.FM:.4f}")
     print(f"thrust, torque   {result.thrust_n:.2f} N, {result.torque_nm:.3f} N m, power {result.power_w / 1000:.3f} kW")
@@ -234,7 +252,10 @@ def main(argv=None) -> int:
         return args.func(args)
     except ValueError as exc:
         print(f"rotor-gym: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
+    except SolverDivergenceError as exc:
+        print(f"rotor-gym: error: {exc}", file=sys.stderr)
+        return EXIT_DIVERGED
 
 
 if __name__ == "__main__":

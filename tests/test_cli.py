@@ -89,3 +89,47 @@ def test_hover_precision_option_reaches_the_solver(capsys):
     assert main(["hover", "--fidelity", "fast", "--precision", "float64", "--revolutions", "0.5", "--json",
                  "--no-progress"]) == 0
     assert json.loads(capsys.readouterr().out)["settings"]["particle_precision"] == "float64"
+
+
+def test_a_run_that_ends_in_the_start_up_transient_says_so(capsys):
+    """One revolution is the ramp itself: the figures (FM about 2) are not results."""
+    assert main(["hover", *QUICK, "--json"]) == 0
+    captured = capsys.readouterr()
+    d = json.loads(captured.out)
+    assert d["transient"] and "start-up ramp" in d["transient"]
+    assert "warning: C_T, C_Q and FM are transient" in captured.err
+    assert main(["hover", *QUICK]) == 0
+    assert "TRANSIENT" in capsys.readouterr().out
+
+
+def test_transient_reason_follows_the_revolution_means():
+    from rotor_gym.solver.result import SETTLED_TOLERANCE, transient_reason
+
+    n = 12
+    steady = [1.0] * (4 * n)
+    assert transient_reason(steady, n, ramp_steps=n) is None
+    assert "2 are needed" in transient_reason(steady[: 2 * n], n, ramp_steps=n)
+    drifting = [1.0] * (3 * n) + [1.0 + 2 * SETTLED_TOLERANCE] * n
+    assert "changed by 4 %" in transient_reason(drifting, n, ramp_steps=n)
+
+
+def test_a_diverging_run_exits_3_and_keeps_its_history_in_json(capsys, monkeypatch):
+    from rotor_gym.errors import SolverDivergenceError
+    from rotor_gym.solver.uvlm import Simulation
+
+    real_step = Simulation.step
+
+    def step(self):
+        if self.step_index == 17:
+            raise SolverDivergenceError(17, "wake velocity", "max |u| = 3578 m/s")
+        return real_step(self)
+
+    monkeypatch.setattr(Simulation, "step", step)
+    assert main(["hover", *QUICK[:1], "3", *QUICK[2:], "--json"]) == 3
+    captured = capsys.readouterr()
+    d = json.loads(captured.out)
+    assert d["diverged"] is True and d["failed_step"] == 17 and d["steps_completed"] == 17
+    assert len(d["CT_history"]) == 17 and all(np.isfinite(d["CT_history"]))
+    assert "solver diverged at step 17" in captured.err and "Traceback" not in captured.err
+    assert main(["hover", *QUICK[:1], "3", *QUICK[2:]]) == 3
+    assert "after 1.42 revolutions" in capsys.readouterr().err  # 17 steps of 12 a revolution

@@ -9,6 +9,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .. import _checks
+from ..errors import SolverDivergenceError
 from ..theory.momentum import figure_of_merit
 
 
@@ -42,6 +43,12 @@ class SimulationResult:
     trim_converged: bool | None
     wall_time_s: float
     settings: dict = field(default_factory=dict)
+    # why the figures are a point in the start-up transient, not results (None: settled)
+    transient: str | None = None
+
+    @property
+    def settled(self) -> bool:
+        return self.transient is None
 
     def to_dict(self) -> dict:
         """Plain types only; a non-finite number (an undefined FM, say) becomes None so that
@@ -102,6 +109,25 @@ def startup_collective(target_deg: float, step: int, ramp_steps: int) -> float:
     return target_deg * 0.5 * (1.0 - math.cos(math.pi * (step + 1) / (ramp_steps + 1)))
 
 
+SETTLED_TOLERANCE = 0.02  # largest change of the revolution-mean C_T over the last revolution
+
+
+def transient_reason(ct, n_rev: int, ramp_steps: int) -> str | None:
+    """Why a C_T history (one value per step) still is in its start-up transient, or None:
+    less than two whole revolutions after the collective ramp, or a mean C_T of the last
+    revolution more than SETTLED_TOLERANCE from the one before."""
+    after = len(ct) - ramp_steps
+    if after < 2 * n_rev:
+        return (f"the run ends {after / n_rev:.2g} revolutions after the start-up ramp; "
+                "at least 2 are needed to see whether C_T has settled")
+    last, before = np.mean(ct[-n_rev:]), np.mean(ct[-2 * n_rev:-n_rev])
+    change = abs(last / before - 1.0) if before != 0 else float("inf")
+    if not change <= SETTLED_TOLERANCE:
+        return (f"the revolution-mean C_T changed by {100 * change:.2g} % over the last revolution "
+                f"(settled: at most {100 * SETTLED_TOLERANCE:g} %)")
+    return None
+
+
 def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, progress: bool = False,
                    callback=None, thrust_coefficient: float | None = None) -> SimulationResult:
     if not (isinstance(revolutions, (int, float)) and math.isfinite(revolutions) and 0 < revolutions <= 1000):
@@ -126,6 +152,7 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
         bar = tqdm(total=n_steps, desc=f"{getattr(sim.rotor, 'name', 'rotor')}", unit="step", leave=False,
                    disable=None, mininterval=1.0)
     loads = None
+    i = 0
     try:
         for i in range(n_steps):
             if i < ramp_steps:
@@ -147,6 +174,12 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
                 bar.set_postfix(CT=f"{loads.CT:.5f}", particles=sim.n_particles, refresh=False)
             if callback is not None:
                 callback(sim, loads)
+    except SolverDivergenceError as exc:
+        # keep what was computed: the caller can report the history up to the failure
+        exc.history = {"CT_history": [float(v) for v in ct], "CQ_history": [float(v) for v in cq],
+                       "failed_step": int(exc.step), "steps_completed": len(ct),
+                       "revolutions_completed": len(ct) / n_rev, "wall_time_s": time.perf_counter() - t0}
+        raise
     finally:
         if bar is not None:
             bar.close()
@@ -187,4 +220,5 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
         trim_converged=None if trim is None else bool(trim.converged(ct)),
         wall_time_s=float(wall),
         settings=asdict(sim.settings),
+        transient=transient_reason(ct, n_rev, ramp_steps),
     )

@@ -36,14 +36,25 @@ class SolverSettings:
         order algebraic kernel converges only for overlapping cores (sigma/h > 1).
     ring_core_fraction = 0.1, ring_core_model = 'vatistas' (n = 2)
         Core of bound and buffer filaments, as a fraction of the smallest panel dimension:
-        a regularisation that leaves the influence matrix within 1e-6 of the singular
-        lattice (collocation points are at least half a panel from any filament) while
-        keeping wake points that drift close to a filament finite. Vatistas n = 2 is the
+        a regularisation that keeps wake points that drift close to a filament finite. A
+        collocation point is at least half a panel from any filament, i.e. at least 5
+        cores, where Vatistas n = 2 scales the singular velocity by
+        (r/rc)^2 / sqrt(1 + (r/rc)^4) = 0.99920: the core moves the influence of the
+        nearest filaments by 8e-4 (tests/kernels: closed form). Vatistas n = 2 is the
         profile that fits measured rotor tip vortices (Bhagwat & Leishman 2002) and is
         algebraic, so the filament loops vectorise; 'lamb-oseen' (an exponential, about
         3x slower per interaction here) and 'scully' (n = 1) are the alternatives.
     stretching = 'transposed'
-        Conserves total particle strength exactly (physics.md sec. 3).
+        The explicit rate conserves total particle strength exactly (physics.md sec. 3);
+        the step is the Cayley map of the frozen gradient (each particle's own term left
+        out), which keeps a rotation a rotation. Its change of the total strength of a
+        free particle set is of second order in dt (test), and first order where the
+        particles fade with age (faded sources break the pairwise antisymmetry).
+    relaxation = 0.3
+        Pedrizzetti relaxation of each strength towards the local vorticity, as the
+        fraction per 10 deg of rotation: 1 - 0.7^(dpsi/10 deg) per step (0.3 at 10 deg,
+        0.16 at 5 deg, 0.66 at 30 deg), a rate per unit time, so that a time-step study
+        does not change it.
     max_wake_age_revs = 8
         Particles older than this are removed. In hover the far wake moves down about
         0.6 R per revolution, so 8 revolutions lie ~5 R below the disk, where a semi-infinite

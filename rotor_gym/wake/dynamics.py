@@ -48,11 +48,41 @@ def prune_mask(pos, sigma, age_steps, *, max_age_steps=None, max_radius=None, hu
     return keep, below
 
 
-def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_index: int):
+RELAXATION_REFERENCE_DEG = 10.0  # `relaxation` is the fraction relaxed per 10 deg of rotation
+
+
+def relaxation_per_step(relaxation: float, dt: float, omega: float) -> float:
+    """The fraction of one time step from `relaxation`, the fraction per 10 deg of rotation:
+    1 - (1 - relaxation)^(Omega dt / 10 deg), a rate per unit time (relaxing twice at
+    5 deg is relaxing once at 10 deg). Without rotation (a fixed wing) it is per step."""
+    if omega <= 0.0 or relaxation <= 0.0:
+        return relaxation
+    if relaxation >= 1.0:
+        return 1.0
+    steps = omega * dt / np.radians(RELAXATION_REFERENCE_DEG)
+    return float(-np.expm1(steps * np.log1p(-relaxation)))
+
+
+def self_gradient(alpha, sigma2):
+    """(9, N) velocity gradient of each particle at its own centre, -q(0)/(4 pi) eps . alpha
+    with q(0) = 5/(2 sigma^3) (physics.md sec. 3): a pure rotation about alpha, which adds
+    nothing to the stretching rate but would rotate the Cayley map's increment."""
+    c = -5.0 / (8.0 * np.pi * sigma2 * np.sqrt(sigma2))
+    ax, ay, az = c * alpha
+    g = np.zeros((9, alpha.shape[1]))
+    g[1], g[2], g[3], g[5], g[6], g[7] = az, -ay, -az, ax, ay, -ax  # g[3 i + j] = c eps_ijm alpha_m
+    return g
+
+
+def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_index: int, self_term=None):
     """Strengths after one step of vortex stretching (Cayley map of the frozen gradient,
-    kernels/particles.stretch_step) and Pedrizzetti relaxation towards the local vorticity."""
+    kernels/particles.stretch_step) and Pedrizzetti relaxation towards the local vorticity.
+
+    grad: (9, N) velocity gradient at the particles; self_term: the part of it that is
+    each particle's own (self_gradient of the strengths it was computed with), left out
+    of the stretching; relaxation: the fraction of this step (relaxation_per_step)."""
     if scheme != "none":
-        alpha = stretch_step(alpha, grad, dt, scheme)
+        alpha = stretch_step(alpha, grad if self_term is None else grad - self_term, dt, scheme)
     if relaxation > 0.0:
         alpha = np.ascontiguousarray(relax_to_vorticity(alpha, grad, relaxation))
     if not np.all(np.isfinite(alpha)):

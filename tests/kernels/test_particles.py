@@ -68,13 +68,17 @@ def test_gradient_matches_finite_differences(ground):
             np.testing.assert_allclose(g[3 * i + j], fd[i], rtol=1e-6, atol=1e-8)
 
 
-def test_particle_field_is_divergence_free_only_approximately_but_gradient_trace_small_far_away():
+def test_particle_velocity_is_divergence_free_inside_the_cores_too():
+    """u = grad(G_sigma) x alpha is a curl, so div u = 0 exactly, near the particles as
+    far away (their vorticity is not solenoidal; their velocity is)."""
     pos, alpha, sigma = _random_particles(20, seed=3)
-    far = np.array([[30.0, 0, 0], [0, 40.0, 5.0]])
-    _, g = _field(far, pos, alpha, sigma)
-    trace = g[0] + g[4] + g[8]
-    scale = np.max(np.abs(g))
-    assert np.all(np.abs(trace) < 1e-3 * scale)
+    rng = np.random.default_rng(4)
+    near = pos.T[:8] + 0.3 * rng.normal(size=(8, 3)) * sigma[:8, None]
+    pts = np.vstack([near, [[30.0, 0, 0], [0, 40.0, 5.0]]])
+    for ground in (False, True):
+        _, g = _field(pts, pos, alpha, sigma, ground)
+        trace = g[0] + g[4] + g[8]
+        assert np.all(np.abs(trace) < 1e-13 * np.max(np.abs(g), axis=0))
 
 
 def test_transposed_stretching_conserves_total_strength():

@@ -59,5 +59,7 @@ def test_trimmed_power_ratio_falls_towards_the_ground():
     sweep = ground_effect_sweep(ROTOR, [0.75, 2.0], thrust_coefficient=ct, settings=CHEAP, revolutions=8.0)
     p = [r["P_IGE_over_P_OGE"] for r in sweep["heights"]]
     assert p[0] < p[1] < 1.02
-    # the empirical curves bracket the physics loosely: both say tens of percent at 0.75 R
-    assert p[0] < 0.5 * (cheeseman_bennett_power_ratio(0.75) + hayden_power_ratio(0.75)) + 0.15
+    # the empirical curves (0.79 Hayden, 0.89 Cheeseman-Bennett at 0.75 R) bracket the
+    # physics loosely: within 0.1 of their band, from below as from above
+    lo, hi = sorted((cheeseman_bennett_power_ratio(0.75), hayden_power_ratio(0.75)))
+    assert lo - 0.1 < p[0] < hi + 0.1

@@ -48,9 +48,22 @@ def test_stable_ten_revolutions_at_half_a_radius(fixed_collective):
     assert np.isfinite(low["CT"]) and low["max_particle_speed_over_tip"] < 2.0
 
 
-def test_power_falls_towards_the_ground_at_fixed_thrust(fixed_collective):
+@pytest.fixture(scope="module")
+def fixed_thrust(fixed_collective):
     ct = fixed_collective["oge"]["CT"]
     sweep = ground_effect_sweep(get_rotor("caradonna-tung"), HEIGHTS, thrust_coefficient=ct, revolutions=14.0)
     _keep(sweep, "ground_effect_fixed_thrust")
-    p = [r["P_IGE_over_P_OGE"] for r in sweep["heights"]]
+    return sweep
+
+
+def test_power_falls_towards_the_ground_at_fixed_thrust(fixed_thrust):
+    p = [r["P_IGE_over_P_OGE"] for r in fixed_thrust["heights"]]
     assert all(b < a for a, b in zip(p, p[1:])), p
+
+
+@pytest.mark.xfail(strict=True, reason="issue 12 item 9: the trim misses its 1 % at 0.5, 1.5, 2 and 3 R and out of "
+                                       "ground effect (it chases a C_T that still drifts after 10 revolutions)")
+def test_the_power_ratios_are_at_constant_thrust(fixed_thrust):
+    """A power ratio at fixed thrust means something only where the trim reached it."""
+    misses = {r["height_over_R"]: r["trim_converged"] for r in fixed_thrust["heights"]}
+    assert fixed_thrust["oge"]["trim_converged"] and all(misses.values()), misses

@@ -88,8 +88,11 @@ def test_field_is_continuous_across_the_conversion_line(height_over_sigma, toler
     err = np.linalg.norm(u_mix - u_ref, axis=1) / np.max(np.linalg.norm(u_ref, axis=1))
     assert err.max() < tolerance
     # total vector strength of the converted rows plus the closing filament equals the rings'
-    ring_total = np.sum((x2 - x1) * gg[:, None], axis=0) * 0  # closed rings: zero
+    # total vector strength sum(G dl): each closed ring's is zero, so the converted rows'
+    # particles plus their closing filament must sum to what the converted rings carried
     conv_total = alpha.sum(axis=0) + np.sum((cx2 - cx1) * closing[:, None], axis=0)
     seg_total = np.sum((all_rings[1] - all_rings[0]) * all_rings[2][:, None], axis=0)
     kept_total = np.sum((x2 - x1) * gg[:, None], axis=0)
-    np.testing.assert_allclose(conv_total + kept_total, seg_total + ring_total, atol=1e-12)
+    scale = np.sum(np.abs(alpha))
+    assert scale > 1e-3  # the rows carried strength
+    np.testing.assert_allclose(conv_total, seg_total - kept_total, atol=1e-12 * scale)

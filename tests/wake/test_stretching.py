@@ -1,0 +1,88 @@
+"""The stretching and relaxation step the solver runs (wake/dynamics.stretch_and_relax with
+the kernel's gradient, as Simulation._convect calls it)."""
+
+import numpy as np
+import pytest
+
+from rotor_gym.kernels.particles import particles_on_targets, stretch_step
+from rotor_gym.wake.dynamics import relaxation_per_step, self_gradient, stretch_and_relax
+
+
+def _gradient(pos, alpha, sigma2, sources=None):
+    """Velocity gradient at the particles from the sources (all particles by default,
+    each particle's own term included, as in the step)."""
+    spos, salpha, ss2 = (pos, alpha, sigma2) if sources is None else sources
+    g = np.zeros((9, pos.shape[1]))
+    particles_on_targets(np.ascontiguousarray(pos), sigma2, np.ascontiguousarray(spos), np.ascontiguousarray(salpha),
+                         ss2, spos.shape[1], 0, np.zeros((3, pos.shape[1])), g, "float64")
+    return g
+
+
+def _cloud(n, seed):
+    rng = np.random.default_rng(seed)
+    pos = rng.normal(size=(3, n)) * 0.3
+    alpha = rng.normal(size=(3, n)) * 0.05
+    sigma2 = rng.uniform(0.15, 0.3, size=n) ** 2
+    return pos, alpha, sigma2
+
+
+def test_self_gradient_is_the_kernels_own_term():
+    pos, alpha, sigma2 = _cloud(5, 0)
+    for p in range(5):
+        one = (pos[:, p:p + 1], alpha[:, p:p + 1], sigma2[p:p + 1])
+        g = _gradient(*one)
+        np.testing.assert_allclose(g, self_gradient(alpha[:, p:p + 1], sigma2[p:p + 1]), rtol=1e-14, atol=1e-14)
+
+
+def test_the_solver_step_stretches_each_particle_by_the_others_only():
+    """A pair at strong strain and rotation (max |grad u| dt ~ 1): with the own term left
+    out, the step is the Cayley map of the other particle's gradient; with it, the
+    increment is rotated (the issue's 4-52 %)."""
+    pos = np.array([[0.0, 0.12], [0.0, 0.05], [0.0, 0.0]])
+    alpha = np.array([[0.02, -0.01], [0.0, 0.03], [0.03, 0.02]])
+    sigma2 = np.array([0.1, 0.1]) ** 2
+    g = _gradient(pos, alpha, sigma2)
+    dt = 1.0 / np.max(np.abs(g - self_gradient(alpha, sigma2)))
+    step = stretch_and_relax(alpha, g, dt, "transposed", 0.0, 0, self_term=self_gradient(alpha, sigma2))
+    for p, q in ((0, 1), (1, 0)):
+        g_other = _gradient(pos[:, p:p + 1], alpha[:, p:p + 1], sigma2[p:p + 1],
+                            (pos[:, q:q + 1], alpha[:, q:q + 1], sigma2[q:q + 1]))
+        expect = stretch_step(alpha[:, p:p + 1], g_other, dt, "transposed")
+        np.testing.assert_allclose(step[:, p:p + 1], expect, rtol=1e-12, atol=1e-15)
+    with_self = stretch_step(alpha, g, dt, "transposed")
+    assert np.max(np.abs(with_self - step)) > 0.04 * np.max(np.abs(step - alpha))
+
+
+@pytest.mark.parametrize("fade", [False, True])
+def test_total_strength_change_of_the_solver_step_and_its_order(fade):
+    """Sum(alpha) over a free particle set: the explicit rate conserves it; the Cayley step
+    changes it at second order in dt, at first order when the sources are faded."""
+    pos, alpha, sigma2 = _cloud(60, 3)
+    w = np.linspace(0.2, 1.0, 60) if fade else np.ones(60)
+    src = alpha * w
+    g = _gradient(pos, alpha, sigma2, (pos, src, sigma2))
+    own = self_gradient(src, sigma2)
+    scale = np.sum(np.abs(alpha))
+    rate_max = np.max(np.abs(g - own))
+    changes = []
+    for dt in (0.2 / rate_max, 0.1 / rate_max, 0.05 / rate_max):
+        new = stretch_and_relax(alpha, g, dt, "transposed", 0.0, 0, self_term=own)
+        changes.append(np.linalg.norm(new.sum(axis=1) - alpha.sum(axis=1)) / scale)
+    order = np.log2(changes[1] / changes[2])
+    if fade:
+        assert 0.8 < order < 1.2
+    else:
+        assert 1.8 < order < 2.2
+        assert changes[0] < 1e-2
+
+
+def test_relaxation_is_a_rate_per_unit_time():
+    omega = 100.0
+    dt10 = np.radians(10.0) / omega
+    assert relaxation_per_step(0.3, dt10, omega) == pytest.approx(0.3, rel=1e-14)
+    # two steps of 5 deg leave the same fraction unrelaxed as one of 10 deg
+    f5 = relaxation_per_step(0.3, dt10 / 2, omega)
+    assert (1.0 - f5) ** 2 == pytest.approx(0.7, rel=1e-14)
+    assert relaxation_per_step(0.3, 3 * dt10, omega) == pytest.approx(1.0 - 0.7**3, rel=1e-14)
+    assert relaxation_per_step(0.3, dt10, 0.0) == 0.3  # a fixed wing: per step
+    assert relaxation_per_step(0.0, dt10, omega) == 0.0 and relaxation_per_step(1.0, dt10, omega) == 1.0

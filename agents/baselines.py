@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from agents.common import limit_threads
-from agents.evaluate import add_common_arguments, make_env, report
+from agents.evaluate import add_common_arguments, env_kwargs_for, make_env, report
 
 
 def main(argv=None) -> int:
@@ -31,12 +31,13 @@ def main(argv=None) -> int:
     from rotor_gym.envs.controllers import FixedCollective, SinkRatePD
     from rotor_gym.evaluation import evaluate
 
-    env = make_env(args.fidelity)
+    env_kwargs = env_kwargs_for(None, args.fidelity)  # one solver step per decision: the PD's own rate
+    env = make_env(env_kwargs)
     seeds = range(args.seed_start, args.seed_start + args.episodes)
     makers = {"pd": lambda: SinkRatePD(env), "fixed": lambda: FixedCollective(env, args.fixed_offset)}
     results = {n: evaluate(env, makers[n](), seeds, progress=True) for n in names}
     env.close()
-    report(results, args, {"fixed_offset_deg": args.fixed_offset})
+    report(results, args, {"fixed_offset_deg": args.fixed_offset}, env_kwargs)
     return 0
 
 

@@ -25,25 +25,45 @@ EVAL_SEED_START = 1000
 def add_common_arguments(p):
     p.add_argument("--episodes", type=int, default=50)
     p.add_argument("--seed-start", type=int, default=EVAL_SEED_START)
-    p.add_argument("--fidelity", default="short-wake", choices=tuple(FIDELITIES),
-                   help="solver preset (rotor_gym.fidelity); the shipped policies were trained on short-wake")
+    p.add_argument("--fidelity", default=None, choices=tuple(FIDELITIES),
+                   help="solver preset (rotor_gym.fidelity); default: the one in the model's run.json, else the "
+                        "registered environment's")
     p.add_argument("--json", type=Path, default=None, help="write the results here")
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
 
 
-def make_env(fidelity: str):
+def make_env(env_kwargs: dict):
     import gymnasium as gym
 
-    return gym.make(MAKE_ID, fidelity=fidelity)
+    return gym.make(MAKE_ID, **env_kwargs)
 
 
-def report(name_to_result: dict, args, extra: dict | None = None) -> dict:
+def env_kwargs_for(model: Path | None, fidelity: str | None) -> dict:
+    """The environment a model is evaluated on: the env_kwargs of the run.json beside it
+    (fidelity, decision interval, shaping: what it was trained on), the registered
+    default without one; --fidelity overrides the preset."""
+    import json
+
+    kwargs = {}
+    run = model.with_name("run.json") if model is not None else None
+    if run is not None and run.exists():
+        kwargs = dict(json.loads(run.read_text()).get("env_kwargs") or {})
+    if fidelity is not None:
+        kwargs["fidelity"] = fidelity
+    kwargs.setdefault("fidelity", "default")
+    return kwargs
+
+
+def report(name_to_result: dict, args, extra: dict | None = None, env_kwargs: dict | None = None) -> dict:
     from rotor_gym.evaluation import finite_or_none, format_table
     from rotor_gym.io.files import write_json
 
     print(format_table({k: v["summary"] for k, v in name_to_result.items()}))
-    record = {"env_id": ENV_ID, "fidelity": args.fidelity, "seeds": [args.seed_start, args.seed_start + args.episodes - 1],
-              "results": name_to_result, "machine": machine(), "command": " ".join(sys.argv), **provenance(), **(extra or {})}
+    env_kwargs = env_kwargs or {"fidelity": args.fidelity}
+    record = {"env_id": ENV_ID, "fidelity": env_kwargs["fidelity"], "env_kwargs": env_kwargs,
+              "seeds": [args.seed_start, args.seed_start + args.episodes - 1],
+              "results": name_to_result, "machine": machine(), "command": " ".join(sys.argv),
+              **provenance(env_kwargs), **(extra or {})}
     if args.json is not None:
         write_json(args.json, finite_or_none(record))
     return record
@@ -66,11 +86,12 @@ def main(argv=None) -> int:
         vecnorm = args.model.with_name(stem)
     from rotor_gym.evaluation import SB3Policy, evaluate
 
-    env = make_env(args.fidelity)
+    env_kwargs = env_kwargs_for(args.model, args.fidelity)
+    env = make_env(env_kwargs)
     policy = SB3Policy(args.model, vecnorm, env=env)
     result = evaluate(env, policy, range(args.seed_start, args.seed_start + args.episodes), progress=True)
     env.close()
-    report({args.name: result}, args, {"model": str(args.model), "vecnormalize": str(vecnorm)})
+    report({args.name: result}, args, {"model": str(args.model), "vecnormalize": str(vecnorm)}, env_kwargs)
     return 0
 
 

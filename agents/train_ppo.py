@@ -36,13 +36,15 @@ def parse_args(argv=None):
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--n-envs", type=int, default=None, help="SubprocVecEnv workers (default: the yml's n_envs)")
     p.add_argument("--threads-per-env", type=int, default=None, help="numba threads per worker (default: cores // n_envs)")
-    p.add_argument("--eval-freq", type=int, default=25_000, help="evaluate every this many steps (all workers together)")
+    p.add_argument("--eval-freq", type=int, default=5_000, help="evaluate every this many steps (all workers together)")
     p.add_argument("--eval-episodes", type=int, default=5)
-    p.add_argument("--checkpoint-freq", type=int, default=25_000, help="save every this many steps (all workers together)")
+    p.add_argument("--checkpoint-freq", type=int, default=10_000, help="save every this many steps (all workers together)")
     p.add_argument("--resume", type=Path, default=None, help="a checkpoint .zip to go on from")
     p.add_argument("--hyperparams", type=Path, default=HYPERPARAMS)
     p.add_argument("--n-steps", type=int, default=None, help="override the yml's n_steps (rollout length per worker)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--allow-dirty", action="store_true",
+                   help="train from a source tree with uncommitted changes (recorded in run.json as git_dirty)")
     p.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc",
                    help="dummy runs the workers in this process (for tests and debugging)")
     args = p.parse_args(argv)
@@ -66,6 +68,11 @@ def _vecnormalize_beside(checkpoint: Path) -> Path:
 
 
 def train(args) -> dict:
+    from rotor_gym.bench import source_revision
+
+    if source_revision()["git_dirty"] and not args.allow_dirty:
+        raise SystemExit("train_ppo: the source tree has uncommitted changes, so the results could not be traced to a "
+                         "commit; commit them, or pass --allow-dirty (recorded in run.json)")
     hp = load_hyperparams(args.hyperparams)
     env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
     if args.fidelity is not None:
@@ -149,7 +156,8 @@ def train(args) -> dict:
         "policy": policy, "normalize": normalize, "hyperparams_file": str(args.hyperparams),
         "resumed_from": str(args.resume) if args.resume else None,
         "best_eval_mean_reward": best if best != float("-inf") else None,
-        "machine": machine(), "command": " ".join(sys.argv), **provenance(env_kwargs),
+        "allow_dirty": bool(args.allow_dirty), "machine": machine(), "command": " ".join(sys.argv),
+        **provenance(env_kwargs),
     }
     write_json(out / "run.json", record)
     return record

@@ -26,8 +26,9 @@ def run_episode(env, policy, seed: int, fluctuation_revolutions: float = 2.0, ma
     if hasattr(policy, "reset"):
         policy.reset()
     base = env.unwrapped
-    dt = base.sim_dt
-    steps_per_rev = int(round(2.0 * math.pi / (base.rotor.omega_rad_s * dt)))
+    k = int(getattr(base.config, "control_interval_steps", 1))
+    dt = base.sim_dt * k  # flight time of one env step (a decision interval of k solver steps)
+    steps_per_rev = max(1, int(round(2.0 * math.pi / (base.rotor.omega_rad_s * dt))))
     window = max(1, int(round(fluctuation_revolutions * steps_per_rev)))
     thrust, collective = [], [base.collective]
     total = 0.0
@@ -49,7 +50,7 @@ def run_episode(env, policy, seed: int, fluctuation_revolutions: float = 2.0, ma
         "is_success": bool(info.get("is_success", False)),
         "landed": landed,
         "touchdown_speed_m_s": float(touchdown_speed),
-        "time_to_land_s": float(steps * dt) if landed else float("nan"),
+        "time_to_land_s": float(base.t) if landed else float("nan"),
         "collective_activity_deg_s": float(np.mean(np.abs(np.diff(collective))) / dt),
         "thrust_fluctuation": float(np.std(last) / abs(np.mean(last))) if last.size > 1 else float("nan"),
         "failure": info.get("failure", "time_limit" if truncated else None),

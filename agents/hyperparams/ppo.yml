@@ -5,33 +5,35 @@
 #       --conf-file agents/hyperparams/ppo.yml
 #
 # Why these values:
-# - fidelity "short-wake": the preset the shipped policies were trained on (it was called
-#   "fast" until the presets were chosen by measurement, see rotor_gym/fidelity.py): the
-#   solver at 30 deg azimuth steps with a 2-revolution wake, about 4 ms of flight per
-#   step; a landing takes 800-1100 steps. Its wake is too short for the validated ground
-#   effect; retraining on the registered preset is the next agents' issue.
-# - gamma 0.995: the discount horizon (200 steps, 0.8 s, about 16 rotor revolutions)
-#   spans the wake's response to a collective change (a few revolutions) and the last
-#   stretch of a descent; the potential-based shaping carries the longer horizon.
+# - fidelity "default": the registered environment's preset (rotor_gym.fidelity), the
+#   solver at 30 deg azimuth steps with an 8-revolution wake, 4 ms of flight per step.
+# - control_interval_steps 8: each decision holds the collective for 8 solver steps
+#   (32 ms, about 2/3 of a rotor revolution): a landing is 100-140 decisions instead of
+#   800-1100, within the discount horizon below; the solver still steps every 4 ms.
+# - gamma 0.99 per decision (horizon 100 decisions, 3.2 s) and shaping_gamma
+#   0.99 ** (1/8) = 0.998744 per solver step: the environment's shaping is then exactly
+#   the policy-invariant gamma Phi(s') - Phi(s) of Ng, Harada & Russell (1999) at the
+#   agent's discount, with Phi = 0 at terminal states, so hovering above the ground no
+#   longer collects the height shaping for free.
+# - max_flight_time_s 8: the episode length of the registered spec (2000 steps of 4 ms).
 # - log_std_init -1: collective noise of about 0.37 of the half range (2.2 deg) at the
 #   start, not 6 deg; each jump in collective sheds a starting vortex.
-# - n_timesteps 1e5, and the shipped policy is the best model of the training-time
-#   evaluations (EvalCallback, 5 episodes every 25 000 steps on seeds 10000.., apart from the
-#   test seeds): with this reward PPO lands softly within 25 000-75 000 steps and then drifts
-#   into hovering near the ground (a 1.5e5-step run; with gamma 0.999 or a step cost of 0.01
-#   it hovered or crashed from the start), so more steps do not give a better policy.
+# - n_steps 256 x 2 workers per update, batch 64: a few episodes per update.
 # - n_envs 2: one worker per core of the 2-core reference machine, one numba thread each.
 RotorGroundEffect-v0:
   env_kwargs:
-    fidelity: short-wake
+    fidelity: default
+    control_interval_steps: 8
+    shaping_gamma: 0.998744
+    max_flight_time_s: 8.0
   n_envs: 2
-  n_timesteps: !!float 1e5
+  n_timesteps: !!float 5e4
   policy: MlpPolicy
   normalize: "{'norm_obs': True, 'norm_reward': True}"
-  n_steps: 1024
-  batch_size: 128
+  n_steps: 256
+  batch_size: 64
   n_epochs: 10
-  gamma: 0.995
+  gamma: 0.99
   gae_lambda: 0.95
   learning_rate: !!float 3e-4
   clip_range: 0.2

@@ -68,6 +68,18 @@ class LandingConfig:
     # touchdown just under v_safe kept half the bonus and PPO settled for 0.38 m/s
     touchdown_grading: float = 0.9
     crash_penalty: float = 100.0
+    # potential-based shaping in the form of Ng, Harada & Russell (1999): gamma Phi(s') -
+    # Phi(s) with Phi = 0 at terminal states, which leaves the optimal policy unchanged for
+    # an agent that discounts by shaping_gamma per solver step; None keeps Phi(s') - Phi(s)
+    # with Phi of the terminal state (not policy-invariant; what the shipped v0 agents had)
+    shaping_gamma: float | None = None
+    # the decision interval: each action is held for this many solver steps, whose rewards
+    # are summed (discounted by shaping_gamma per step, so that an agent with gamma =
+    # shaping_gamma ** control_interval_steps sees exactly shaped returns); observation and
+    # info of the last step. 1: one solver step per env step.
+    control_interval_steps: int = 1
+    # flight time after which the episode is truncated (None: only the registered step limit)
+    max_flight_time_s: float | None = None
 
     def __post_init__(self):
         get_rotor(self.rotor)
@@ -96,6 +108,11 @@ class LandingConfig:
         for name in ("shaping_height", "shaping_speed", "effort_weight", "smoothness_weight", "step_cost",
                      "touchdown_bonus", "crash_penalty"):
             _checks.in_range(name, getattr(self, name), 0.0, 1e6)
+        if self.shaping_gamma is not None:
+            _checks.in_range("shaping_gamma", self.shaping_gamma, 0.0, 1.0, lo_open=True)
+        _checks.integer("control_interval_steps", self.control_interval_steps, 1, 1000)
+        if self.max_flight_time_s is not None:
+            _checks.in_range("max_flight_time_s", self.max_flight_time_s, 0.0, 3600.0, lo_open=True)
         _checks.in_range("mass_variation", self.mass_variation, 0.0, 0.5)
         _checks.positive("safe_touchdown_m_s", self.safe_touchdown_m_s)
         _checks.in_range("touchdown_grading", self.touchdown_grading, 0.0, 1.0)
@@ -199,7 +216,18 @@ class RotorGroundEffectEnv(gym.Env):
     touchdown_bonus (1 - touchdown_grading |h'|/v_safe) (100 at rest, 10 at v_safe); else a penalty
     growing with the impact speed, -touchdown_bonus/2 (1 + (|h'| - v_safe)/v_safe) capped
     at -crash_penalty. Leaving the envelope or a solver failure: -crash_penalty.
-    `sparse_reward=True` keeps only the terminal terms. Every term is in `info`.
+    `sparse_reward=True` keeps only the terminal terms. Every term is in `info`. With
+    `shaping_gamma` set, the shaping is gamma Phi(s') - Phi(s) with Phi = 0 at terminal
+    states (Ng, Harada & Russell 1999): policy-invariant for an agent that discounts by
+    shaping_gamma per solver step.
+
+    ## Decision interval
+
+    `control_interval_steps = k` holds each action for k solver steps: one env step is k
+    solver steps (fewer if the episode ends inside), its reward the sum of theirs discounted
+    by shaping_gamma per step (an agent's gamma is then shaping_gamma ** k), its observation
+    and info those of the last step (the reward terms in info summed the same way). The
+    default, 1, is one solver step per env step.
 
     ## Starting State
 
@@ -214,8 +242,8 @@ class RotorGroundEffectEnv(gym.Env):
 
     terminated: touchdown (h <= touchdown_height_over_R), leaving the envelope (h above
     `ceiling_over_R`, climbing faster than `max_climb_m_s`, sinking faster than
-    `max_sink_m_s`) or a solver failure (`info["failure"]`). truncated: only the time limit
-    of the registered spec (2000 steps). `info["is_success"]` is True only on the step of a
+    `max_sink_m_s`) or a solver failure (`info["failure"]`). truncated: the time limit of
+    the registered spec (2000 env steps) or, when set, `max_flight_time_s` of flight. `info["is_success"]` is True only on the step of a
     soft touchdown (it is in every step's info, False elsewhere, so that a truncated episode
     counts as a failure).
 
@@ -351,10 +379,29 @@ class RotorGroundEffectEnv(gym.Env):
 
     def step(self, action):
         c = self.config
-        sim = self.sim
-        if sim is None:
+        if self.sim is None:
             raise RuntimeError("call reset() before step()")
         a = self._action_value(action)
+        discount = 1.0 if c.shaping_gamma is None else c.shaping_gamma
+        total, weight, terms_sum = 0.0, 1.0, None
+        for _ in range(c.control_interval_steps):
+            obs, reward, terminated, truncated, info = self._solver_step(a)
+            total += weight * reward
+            step_terms = {k: v for k, v in info.items() if k.startswith("reward_")}
+            terms_sum = step_terms if terms_sum is None else {k: terms_sum[k] + weight * v for k, v in step_terms.items()}
+            weight *= discount
+            if terminated or truncated:
+                break
+        info.update(terms_sum)
+        if self.render_mode == "human":
+            self.render()
+        return obs, float(total), terminated, truncated, info
+
+    def _solver_step(self, a: float):
+        """One solver step with the (validated) action a: the environment's step when
+        control_interval_steps is 1."""
+        c = self.config
+        sim = self.sim
         dt = sim.dt
         command = self._collective_from_action(a)
         max_step = c.collective_rate_deg_s * dt
@@ -390,7 +437,11 @@ class RotorGroundEffectEnv(gym.Env):
 
         terms = {"shaping": 0.0, "effort": 0.0, "smoothness": 0.0, "step_cost": 0.0, "terminal": 0.0}
         if not c.sparse_reward:
-            terms["shaping"] = self._potential(self.h_over_R, self.vz) - self._potential(h_before, vz_before)
+            if c.shaping_gamma is None:
+                terms["shaping"] = self._potential(self.h_over_R, self.vz) - self._potential(h_before, vz_before)
+            else:
+                phi_next = 0.0 if terminated else self._potential(self.h_over_R, self.vz)
+                terms["shaping"] = c.shaping_gamma * phi_next - self._potential(h_before, vz_before)
             terms["effort"] = -c.effort_weight * max(power, 0.0) / self.hover_power
             terms["smoothness"] = -c.smoothness_weight * (d_coll / max_step) ** 2
             terms["step_cost"] = -c.step_cost
@@ -419,9 +470,10 @@ class RotorGroundEffectEnv(gym.Env):
             elif out:
                 info["failure"] = "left_envelope"
         self._trace.append((self.t, float(self.h_over_R), float(thrust / self.weight)))
-        if self.render_mode == "human":
-            self.render()
-        return obs, reward, terminated, False, info
+        truncated = bool(not terminated and c.max_flight_time_s is not None and self.t >= c.max_flight_time_s - 1e-9)
+        if truncated:
+            info["failure"] = "time_limit"
+        return obs, reward, terminated, truncated, info
 
     def __getstate__(self):
         # the whole episode state pickles (solver arrays, generator); a figure does not

@@ -46,10 +46,11 @@ class SolverSettings:
         3x slower per interaction here) and 'scully' (n = 1) are the alternatives.
     stretching = 'transposed'
         The explicit rate conserves total particle strength exactly (physics.md sec. 3);
-        the step is the Cayley map of the frozen gradient (each particle's own term left
-        out), which keeps a rotation a rotation. Its change of the total strength of a
-        free particle set is of second order in dt (test), and first order where the
-        particles fade with age (faded sources break the pairwise antisymmetry).
+        the step is the Cayley map of the frozen gradient, which keeps a rotation a
+        rotation. Its change of the total strength of a free particle set is of second
+        order in dt (test), and first order where the particles fade with age (faded
+        sources break the pairwise antisymmetry). The gradient includes each particle's
+        own term, which damps the increment across its strength (docs/wake.md).
     relaxation = 0.3
         Pedrizzetti relaxation of each strength towards the local vorticity, as the
         fraction per 10 deg of rotation: 1 - 0.7^(dpsi/10 deg) per step (0.3 at 10 deg,

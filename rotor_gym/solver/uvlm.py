@@ -27,7 +27,7 @@ from ..geometry.lattice import build_local_lattice, rotation_z
 from ..kernels.linalg import lu_factor, lu_solve
 from ..kernels.particles import particles_on_points, particles_on_targets, with_images
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
-from ..wake.dynamics import fade_weights, prune_mask, relaxation_per_step, self_gradient, stretch_and_relax
+from ..wake.dynamics import fade_weights, prune_mask, relaxation_per_step, stretch_and_relax
 from ..wake.merge import merge_groups
 from ..wake.rings import convert_row, grid_circulation, grid_geometry, grid_segments, ring_corners
 from .loads import Loads, blade_loads
@@ -591,11 +591,12 @@ class Simulation:
             if not np.all(np.isfinite(self.p_pos)):
                 raise SolverDivergenceError(self.step_index, "particle state is not finite")
             if grad is not None:
-                # the gradient holds each particle's own term (its strength as a source)
-                own = self_gradient(self._source_alpha(), self.p_sigma**2)
+                # The gradient holds each particle's own term, a rotation about its strength
+                # that adds nothing to the rate but damps the Cayley increment across it;
+                # without it the 8 deg default run diverged at step 712 (docs/wake.md).
                 self.p_alpha = stretch_and_relax(self.p_alpha, grad, self.dt, s.stretching,
                                                  relaxation_per_step(s.relaxation, self.dt, self.omega),
-                                                 self.step_index, self_term=own)
+                                                 self.step_index)
 
     def _hub_on_axis(self) -> bool:
         """Whether the hub strip's inner edge (the shaft axis) is held on the axis: a hub

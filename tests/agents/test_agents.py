@@ -36,9 +36,19 @@ def test_hyperparams_are_rl_zoo_format_and_valid_ppo_arguments():
 def smoke_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("ppo")
     argv = ["--seed", "3", "--timesteps", "256", "--n-steps", "64", "--n-envs", "2", "--fidelity", "short-wake",
-            "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq", "128", "--out", str(out), "--no-progress"]
+            "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq", "128", "--out", str(out), "--no-progress",
+            "--allow-dirty"]
     assert train_ppo.main(argv) == 0
     return out
+
+
+def test_training_refuses_a_dirty_tree_without_allow_dirty(tmp_path, monkeypatch):
+    import rotor_gym.bench
+
+    monkeypatch.setattr(rotor_gym.bench, "source_revision", lambda: {"git_commit": "abc", "git_dirty": True})
+    with pytest.raises(SystemExit, match="uncommitted changes"):
+        train_ppo.main(["--out", str(tmp_path / "x"), "--timesteps", "10"])
+    assert not (tmp_path / "x").exists()
 
 
 def test_smoke_training_writes_model_statistics_checkpoints_and_logs(smoke_run):
@@ -139,8 +149,10 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment():
 
     from rotor_gym.evaluation import SB3Policy
 
+    from agents.evaluate import env_kwargs_for
+
     shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0"
-    env = gym.make(ENV_ID, fidelity="short-wake")  # the preset it was trained on
+    env = gym.make(ENV_ID, **env_kwargs_for(shipped / "model.zip", None))  # what it was trained on
     policy = SB3Policy(shipped / "best_model.zip", shipped / "best_vecnormalize.pkl", env=env)
     v_safe = env.unwrapped.config.safe_touchdown_m_s
     for seed in (1000, 1001):  # the first evaluation seeds

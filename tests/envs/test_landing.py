@@ -366,3 +366,55 @@ def test_shaping_rewards_telescope_over_an_episode():
         total += info["reward_shaping"]
         assert not term
     assert total == pytest.approx(env._potential(env.h_over_R, env.vz) - phi0, abs=1e-9)
+
+
+def test_a_decision_interval_is_k_solver_steps_with_their_rewards_summed():
+    k = 4
+    held = RotorGroundEffectEnv(**FAST, control_interval_steps=k)
+    plain = RotorGroundEffectEnv(**FAST)
+    held.reset(seed=5)
+    plain.reset(seed=5)
+    for n in range(6):
+        a = np.array([0.3 * np.sin(n)], dtype=np.float32)
+        obs, reward, term, trunc, info = held.step(a)
+        rewards = [plain.step(a)[1] for _ in range(k)]
+        assert held.sim.step_index == plain.sim.step_index
+        assert reward == pytest.approx(sum(rewards), rel=1e-12, abs=1e-12)
+        assert np.array_equal(obs, plain._observation())
+        assert sum(info[f"reward_{t}"] for t in ("shaping", "effort", "smoothness", "step_cost", "terminal")) == \
+            pytest.approx(reward, rel=1e-12, abs=1e-12)
+
+
+def test_gamma_consistent_shaping_sums_to_minus_the_start_potential():
+    """With Phi = 0 at the terminal state, sum_t gamma^t F_t = -Phi(s_0) over any episode
+    that terminates: the shaping cannot change which policy is optimal."""
+    gamma = 0.99
+    env = RotorGroundEffectEnv(**FAST, shaping_gamma=gamma, start_height_over_R=(0.64, 0.65),
+                               start_sink_rate_m_s=(0.5, 0.6))
+    env.reset(seed=1)
+    phi0 = env._potential(env.h_over_R, env.vz)
+    total, discount = 0.0, 1.0
+    for _ in range(400):
+        _, _, term, trunc, info = env.step(np.array([-1.0], dtype=np.float32))
+        total += discount * info["reward_shaping"]
+        discount *= gamma
+        if term or trunc:
+            break
+    assert term and not trunc
+    assert total == pytest.approx(-phi0, rel=1e-12, abs=1e-9)
+    with pytest.raises(ValueError, match="shaping_gamma"):
+        RotorGroundEffectEnv(**FAST, shaping_gamma=1.5)
+
+
+def test_max_flight_time_truncates_and_is_not_a_success():
+    env = RotorGroundEffectEnv(**FAST, max_flight_time_s=0.05, control_interval_steps=3)
+    env.reset(seed=0)
+    steps = 0
+    while True:
+        _, _, term, trunc, info = env.step(np.zeros(1, dtype=np.float32))
+        steps += 1
+        if term or trunc:
+            break
+    assert trunc and not term and info["is_success"] is False and info["failure"] == "time_limit"
+    assert env.t == pytest.approx(np.ceil(0.05 / env.sim_dt - 1e-9) * env.sim_dt)
+    assert steps == int(np.ceil(np.ceil(0.05 / env.sim_dt - 1e-9) / 3))

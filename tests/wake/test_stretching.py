@@ -34,10 +34,10 @@ def test_self_gradient_is_the_kernels_own_term():
         np.testing.assert_allclose(g, self_gradient(alpha[:, p:p + 1], sigma2[p:p + 1]), rtol=1e-14, atol=1e-14)
 
 
-def test_the_solver_step_stretches_each_particle_by_the_others_only():
+def test_the_own_term_changes_the_cayley_step_and_leaving_it_out_is_the_others_map():
     """A pair at strong strain and rotation (max |grad u| dt ~ 1): with the own term left
-    out, the step is the Cayley map of the other particle's gradient; with it, the
-    increment is rotated (the issue's 4-52 %)."""
+    out, the step is the Cayley map of the other particle's gradient; the solver's step
+    (own term in) differs from it by tens of percent of the increment."""
     pos = np.array([[0.0, 0.12], [0.0, 0.05], [0.0, 0.0]])
     alpha = np.array([[0.02, -0.01], [0.0, 0.03], [0.03, 0.02]])
     sigma2 = np.array([0.1, 0.1]) ** 2
@@ -54,9 +54,11 @@ def test_the_solver_step_stretches_each_particle_by_the_others_only():
 
 
 @pytest.mark.parametrize("fade", [False, True])
-def test_total_strength_change_of_the_solver_step_and_its_order(fade):
-    """Sum(alpha) over a free particle set: the explicit rate conserves it; the Cayley step
-    changes it at second order in dt, at first order when the sources are faded."""
+@pytest.mark.parametrize("own_term", [True, False])
+def test_total_strength_change_of_the_solver_step_and_its_order(fade, own_term):
+    """Sum(alpha) over a free particle set, through the step the solver runs (own term in)
+    and without the own term: the explicit rate conserves it; the Cayley step changes it
+    at second order in dt, at first order when the sources are faded."""
     pos, alpha, sigma2 = _cloud(60, 3)
     w = np.linspace(0.2, 1.0, 60) if fade else np.ones(60)
     src = alpha * w
@@ -66,7 +68,7 @@ def test_total_strength_change_of_the_solver_step_and_its_order(fade):
     rate_max = np.max(np.abs(g - own))
     changes = []
     for dt in (0.2 / rate_max, 0.1 / rate_max, 0.05 / rate_max):
-        new = stretch_and_relax(alpha, g, dt, "transposed", 0.0, 0, self_term=own)
+        new = stretch_and_relax(alpha, g, dt, "transposed", 0.0, 0, self_term=None if own_term else own)
         changes.append(np.linalg.norm(new.sum(axis=1) - alpha.sum(axis=1)) / scale)
     order = np.log2(changes[1] / changes[2])
     if fade:

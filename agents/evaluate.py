@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from agents.common import ENV_ID, MAKE_ID, limit_threads, machine, provenance
-from rotor_gym.fidelity import FIDELITIES
+from rotor_gym.fidelity import ENV_FIDELITIES
 
 EVAL_SEED_START = 1000
 
@@ -25,7 +25,7 @@ EVAL_SEED_START = 1000
 def add_common_arguments(p):
     p.add_argument("--episodes", type=int, default=50)
     p.add_argument("--seed-start", type=int, default=EVAL_SEED_START)
-    p.add_argument("--fidelity", default=None, choices=tuple(FIDELITIES),
+    p.add_argument("--fidelity", default=None, choices=ENV_FIDELITIES,
                    help="solver preset (rotor_gym.fidelity); default: the one in the model's run.json, else the "
                         "registered environment's")
     p.add_argument("--json", type=Path, default=None, help="write the results here")

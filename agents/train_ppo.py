@@ -25,14 +25,14 @@ import time
 from pathlib import Path
 
 from agents.common import ENV_ID, HYPERPARAMS, MAKE_ID, limit_threads, load_hyperparams, machine, provenance, worker_environment
-from rotor_gym.fidelity import FIDELITIES
+from rotor_gym.fidelity import ENV_FIDELITIES
 
 
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timesteps", type=int, default=None, help="total environment steps (default: the yml's n_timesteps)")
-    p.add_argument("--fidelity", default=None, choices=tuple(FIDELITIES), help="default: the yml's env_kwargs")
+    p.add_argument("--fidelity", default=None, choices=ENV_FIDELITIES, help="default: the yml's env_kwargs")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--n-envs", type=int, default=None, help="SubprocVecEnv workers (default: the yml's n_envs)")
     p.add_argument("--threads-per-env", type=int, default=None, help="numba threads per worker (default: cores // n_envs)")

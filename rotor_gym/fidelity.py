@@ -38,6 +38,13 @@ FIDELITIES = {
 }
 
 
+# What the environment accepts as `fidelity`: the vortex presets and the low-fidelity twin
+# (blade elements, lagged momentum inflow, Cheeseman-Bennett ground effect:
+# rotor_gym/theory/twin.py), which has no solver settings.
+TWIN = "bemt"
+ENV_FIDELITIES = (*FIDELITIES, TWIN)
+
+
 def preset(name: str) -> SolverSettings:
     """The solver settings of a fidelity preset."""
     _checks.choice("fidelity", name, FIDELITIES)

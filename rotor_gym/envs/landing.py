@@ -17,8 +17,9 @@ from gymnasium import spaces
 from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.presets import get_rotor
-from ..fidelity import FIDELITIES, developed_revolutions
+from ..fidelity import ENV_FIDELITIES, FIDELITIES, TWIN, developed_revolutions
 from ..solver.uvlm import Simulation
+from ..theory.twin import TWIN_DPSI_DEG, BEMTTwin
 
 G = 9.80665
 
@@ -153,9 +154,9 @@ def hover_wake(fidelity: str, config: LandingConfig):
     if key not in _HOVER_CACHE:
         rotor = get_rotor(config.rotor)
         h_ref = config.start_height_over_R[1]
-        settings = FIDELITIES[fidelity]
-        sim = Simulation(rotor, config.hover_collective_deg, settings, height_over_R=h_ref)
-        revolutions, average = developed_revolutions(settings)
+        sim = _new_model(fidelity, rotor, config.hover_collective_deg, h_ref)
+        # the twin's inflow lag settles within a revolution; 20 revolutions as for the wakes
+        revolutions, average = (20.0, 10.0) if fidelity == TWIN else developed_revolutions(FIDELITIES[fidelity])
         thrust, torque, power = [], [], []
 
         def record(_sim, loads):
@@ -168,6 +169,18 @@ def hover_wake(fidelity: str, config: LandingConfig):
         _HOVER_CACHE[key] = (sim.snapshot(), float(np.mean(thrust[-k:])), float(np.mean(torque[-k:])),
                              float(np.mean(power[-k:])), h_ref)
     return _HOVER_CACHE[key]
+
+
+def _new_model(fidelity: str, rotor, collective_deg: float, height_over_R: float):
+    """The aerodynamic model of a fidelity: the free-wake solver at a preset, or the twin."""
+    if fidelity == TWIN:
+        return BEMTTwin(rotor, collective_deg, height_over_R=height_over_R)
+    return Simulation(rotor, collective_deg, FIDELITIES[fidelity], height_over_R=height_over_R)
+
+
+def _fidelity_dt(fidelity: str, rotor) -> float:
+    dpsi = TWIN_DPSI_DEG if fidelity == TWIN else FIDELITIES[fidelity].dpsi_deg
+    return math.radians(dpsi) / rotor.omega_rad_s
 
 
 class RotorGroundEffectEnv(gym.Env):
@@ -250,8 +263,10 @@ class RotorGroundEffectEnv(gym.Env):
     ## Arguments
 
     `gym.make("RotorGroundEffect-v0", fidelity="default", render_mode=None, **LandingConfig fields)`;
-    fidelity is a preset of rotor_gym.fidelity: "fast", "default", "fine", or "short-wake" (the
-    preset the shipped PPO policies were trained on; `rotor-gym fidelity` compares them).
+    fidelity is a preset of rotor_gym.fidelity: "fast", "default", "fine", "short-wake" (a
+    2-revolution wake; `rotor-gym fidelity` compares them), or "bemt", the low-fidelity twin
+    (blade elements, lagged momentum inflow, Cheeseman-Bennett ground effect:
+    rotor_gym.theory.twin), with the same observations, actions, rewards and dynamics.
 
     ## Examples
 
@@ -269,7 +284,7 @@ class RotorGroundEffectEnv(gym.Env):
     OBS_HIGH = np.array([10.0, 20.0, 10.0, 10.0, 1.5], dtype=np.float32)
 
     def __init__(self, fidelity: str = "default", render_mode: str | None = None, **config):
-        _checks.choice("fidelity", fidelity, FIDELITIES)
+        _checks.choice("fidelity", fidelity, ENV_FIDELITIES)
         if render_mode is not None:
             _checks.choice("render_mode", render_mode, self.metadata["render_modes"])
         unknown = sorted(set(config) - set(CONFIG_FIELDS))
@@ -284,7 +299,7 @@ class RotorGroundEffectEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = spaces.Box(self.OBS_LOW, self.OBS_HIGH, dtype=np.float32)
         self.sim: Simulation | None = None
-        self.sim_dt = math.radians(FIDELITIES[fidelity].dpsi_deg) / self.rotor.omega_rad_s
+        self.sim_dt = _fidelity_dt(fidelity, self.rotor)
         # one frame per step, in flight time (a recorded video plays in real time)
         self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.sim_dt)}
         self._fig = None
@@ -364,7 +379,7 @@ class RotorGroundEffectEnv(gym.Env):
         self.hover_torque = q_hover
         self.hover_power = p_hover
         if self.sim is None:
-            self.sim = Simulation(self.rotor, c.hover_collective_deg, FIDELITIES[self.fidelity], height_over_R=h_ref)
+            self.sim = _new_model(self.fidelity, self.rotor, c.hover_collective_deg, h_ref)
         self.sim.restore(snap)
         # move the developed wake with the rotor to the drawn height
         self.sim.translate((h0 - h_ref) * self.R, with_wake=True)

@@ -1,5 +1,5 @@
 """RotorGroundEffect-v0 against the Gymnasium and SB3 conventions (rl-conventions.md),
-on the cheap "fast" fidelity."""
+on the cheap "fast" vortex preset and on the "bemt" twin."""
 
 import pickle
 import warnings
@@ -14,6 +14,14 @@ from rotor_gym.envs.controllers import SinkRatePD
 from rotor_gym.evaluation import run_episode
 
 FAST = {"fidelity": "fast"}
+
+
+@pytest.fixture(autouse=True, params=["fast", "bemt"])
+def fidelity(request, monkeypatch):
+    """Every test runs on the cheapest vortex preset and on the low-fidelity twin (issue:
+    the same environment suite passes on both)."""
+    monkeypatch.setitem(FAST, "fidelity", request.param)
+    return request.param
 
 
 def make(**kw):
@@ -152,11 +160,14 @@ def test_render_rgb_array_shape_and_dtype():
     env.close()  # idempotent
 
 
-def test_forced_divergence_ends_the_episode_with_a_finite_observation():
+def test_forced_divergence_ends_the_episode_with_a_finite_observation(fidelity):
     env = RotorGroundEffectEnv(**FAST)
     env.reset(seed=0)
     env.step(np.zeros(1, dtype=np.float32))
-    env.sim.p_alpha *= 1e7  # an absurd wake: the solver must refuse it
+    if fidelity == "bemt":
+        env.sim.inflow.v = float("nan")  # a broken inflow state: the twin must refuse it
+    else:
+        env.sim.p_alpha *= 1e7  # an absurd wake: the solver must refuse it
     for _ in range(3):
         obs, reward, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
         if terminated:
@@ -257,11 +268,14 @@ def test_pd_baseline_lands_softly_on_five_seeds():
         assert res["is_success"], res
 
 
-def test_hover_thrust_far_from_the_ground_matches_rotor_gym_hover(capsys):
+def test_hover_thrust_far_from_the_ground_matches_rotor_gym_hover(capsys, fidelity):
     """At the hover collective, 3.9 R up, the env's mean thrust over two revolutions matches
     `rotor-gym hover --fidelity fast` (a free hover with the same solver settings, as long
     as the env's developed wake, mean of its last ten revolutions) within 3 % (the preset's
     thrust wanders by about 2 % from one revolution to the next)."""
+    if fidelity == "bemt":
+        pytest.skip("a check of the vortex presets against rotor-gym hover; the twin's own hover is "
+                    "checked against blade-element momentum theory in tests/theory/test_twin.py")
     import json
 
     from rotor_gym.cli import main as cli_main

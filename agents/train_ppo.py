@@ -40,6 +40,9 @@ def parse_args(argv=None):
     p.add_argument("--eval-episodes", type=int, default=5)
     p.add_argument("--checkpoint-freq", type=int, default=10_000, help="save every this many steps (all workers together)")
     p.add_argument("--resume", type=Path, default=None, help="a checkpoint .zip to go on from")
+    p.add_argument("--init-from", type=Path, default=None,
+                   help="a model .zip (with its vecnormalize.pkl or best_vecnormalize.pkl beside it) to start from, "
+                        "e.g. one trained at another fidelity; training then counts its steps from 0")
     p.add_argument("--hyperparams", type=Path, default=HYPERPARAMS)
     p.add_argument("--n-steps", type=int, default=None, help="override the yml's n_steps (rollout length per worker)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -48,6 +51,8 @@ def parse_args(argv=None):
     p.add_argument("--vec-env", choices=("subproc", "dummy"), default="subproc",
                    help="dummy runs the workers in this process (for tests and debugging)")
     args = p.parse_args(argv)
+    if args.resume is not None and args.init_from is not None:
+        p.error("--resume and --init-from exclude each other")
     for name in ("timesteps", "n_envs", "n_steps", "eval_freq", "eval_episodes", "checkpoint_freq"):
         v = getattr(args, name)
         if v is not None and v < 1:
@@ -111,10 +116,12 @@ def train(args) -> dict:
                             vec_env_kwargs=vec_kwargs)
     eval_env = make_vec_env(MAKE_ID, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs)  # Monitor-wrapped
     gamma = hp.get("gamma", 0.99)
-    if args.resume is not None:
-        venv = VecNormalize.load(str(_vecnormalize_beside(args.resume)), venv)
+    start = args.resume or args.init_from
+    if start is not None:
+        # the observation statistics travel with the policy (they define its inputs)
+        venv = VecNormalize.load(str(_vecnormalize_beside(start)), venv)
         venv.training = True
-        model = PPO.load(args.resume, env=venv, device="cpu", tensorboard_log=str(out / "tb"))
+        model = PPO.load(start, env=venv, device="cpu", tensorboard_log=str(out / "tb"))
     else:
         venv = VecNormalize(venv, gamma=gamma, **normalize)
         model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0, tensorboard_log=str(out / "tb"), **hp)
@@ -133,6 +140,8 @@ def train(args) -> dict:
                            callback_on_new_best=SaveBestStatistics(), verbose=0)
     ckpt_cb = CheckpointCallback(save_freq=max(args.checkpoint_freq // n_envs, 1), save_path=str(out / "checkpoints"),
                                  name_prefix="ppo", save_vecnormalize=True)
+    if args.init_from is not None:
+        model.num_timesteps = 0
     remaining = timesteps - model.num_timesteps
     if remaining <= 0:
         raise ValueError(f"--timesteps={timesteps} is not above the checkpoint's {model.num_timesteps} steps")
@@ -155,6 +164,7 @@ def train(args) -> dict:
         "env_kwargs": env_kwargs, "hyperparams": {k: (repr(v) if callable(v) else v) for k, v in hp.items()},
         "policy": policy, "normalize": normalize, "hyperparams_file": str(args.hyperparams),
         "resumed_from": str(args.resume) if args.resume else None,
+        "initialised_from": str(args.init_from) if args.init_from else None,
         "best_eval_mean_reward": best if best != float("-inf") else None,
         "allow_dirty": bool(args.allow_dirty), "machine": machine(), "command": " ".join(sys.argv),
         **provenance(env_kwargs),

@@ -252,18 +252,18 @@ def env_timing(quick: bool) -> dict:
     "compile"), reset time after the first reset, and steps/s with 2 SubprocVecEnv workers
     (one numba thread each)."""
     from .envs.landing import _HOVER_CACHE, RotorGroundEffectEnv, hover_wake
-    from .fidelity import FIDELITIES
+    from .fidelity import ENV_FIDELITIES, TWIN
 
     n = 50 if quick else 400
     out = {}
-    for fidelity in (("fast",) if quick else tuple(FIDELITIES)):
+    for fidelity in (("fast", TWIN) if quick else ENV_FIDELITIES):
         env = RotorGroundEffectEnv(fidelity=fidelity)
         _HOVER_CACHE.clear()  # the first reset computes the developed hover wake
         t0 = time.perf_counter()
         env.reset(seed=0)
         first_reset = time.perf_counter() - t0
         action = np.zeros(1, dtype=np.float32)
-        rate = env_step_rate(env, n, lambda: action, reset_seed=0)
+        rate = env_step_rate(env, 100 * n if fidelity == TWIN else n, lambda: action, reset_seed=0)
         resets = [_time(lambda: env.reset(seed=1), 1) for _ in range(5)]
         out[fidelity] = {"steps_per_s": rate, "first_reset_s": first_reset, "reset_s": statistics.median(resets),
                          "particles": int(env.sim.n_particles),

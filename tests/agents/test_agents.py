@@ -158,3 +158,18 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment():
     for seed in (1000, 1001):  # the first evaluation seeds
         m = run_episode(env, policy, seed=seed)
         assert m["is_success"] and m["touchdown_speed_m_s"] <= v_safe, m
+
+
+def test_init_from_starts_a_new_run_from_a_model_and_its_statistics(smoke_run, tmp_path):
+    """Training across fidelities: the smoke run's model continues on the twin, counting
+    its steps from zero, with the observation statistics it was trained with."""
+    out = tmp_path / "fine_tune"
+    argv = ["--seed", "4", "--timesteps", "128", "--n-steps", "64", "--n-envs", "2", "--fidelity", "bemt",
+            "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq", "1000", "--out", str(out),
+            "--no-progress", "--allow-dirty", "--vec-env", "dummy", "--init-from", str(smoke_run / "model.zip")]
+    assert train_ppo.main(argv) == 0
+    run = json.loads((out / "run.json").read_text())
+    assert run["initialised_from"].endswith("model.zip") and run["env_kwargs"]["fidelity"] == "bemt"
+    assert 128 <= run["timesteps"] < 256
+    with pytest.raises(SystemExit):
+        train_ppo.parse_args(["--out", str(out), "--init-from", "a.zip", "--resume", "b.zip"])

@@ -10,11 +10,13 @@
 # - control_interval_steps 8: each decision holds the collective for 8 solver steps
 #   (32 ms, about 2/3 of a rotor revolution): a landing is 100-140 decisions instead of
 #   800-1100, within the discount horizon below; the solver still steps every 4 ms.
-# - gamma 0.99 per decision (horizon 100 decisions, 3.2 s) and shaping_gamma
-#   0.99 ** (1/8) = 0.998744 per solver step: the environment's shaping is then exactly
-#   the policy-invariant gamma Phi(s') - Phi(s) of Ng, Harada & Russell (1999) at the
-#   agent's discount, with Phi = 0 at terminal states, so hovering above the ground no
-#   longer collects the height shaping for free.
+# - gamma 0.99 per decision (horizon 100 decisions, 3.2 s), with the environment's
+#   shaping Phi(s') - Phi(s) (shaping_gamma None). Tried first: the policy-invariant
+#   0.99 ** (1/8) Phi(s') - Phi(s) with Phi = 0 at terminal states; since Phi < 0 above
+#   the ground, its per-step part (1 - gamma) |Phi| (0.019 a solver step at the start
+#   height) paid more for hovering high than the descent's Phi gain (0.01 a step at
+#   0.3 m/s), and seed 0 hovered to the time limit in every evaluation up to 30 000
+#   decisions (returns 19.5-26.3, no landing).
 # - max_flight_time_s 8: the episode length of the registered spec (2000 steps of 4 ms).
 # - log_std_init -1: collective noise of about 0.37 of the half range (2.2 deg) at the
 #   start, not 6 deg; each jump in collective sheds a starting vortex.
@@ -24,7 +26,6 @@ RotorGroundEffect-v0:
   env_kwargs:
     fidelity: default
     control_interval_steps: 8
-    shaping_gamma: 0.998744
     max_flight_time_s: 8.0
   n_envs: 2
   n_timesteps: !!float 5e4

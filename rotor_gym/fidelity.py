@@ -22,19 +22,31 @@ from .solver.settings import SolverSettings
 # - float32 particle arithmetic (loads within 1e-6 of float64);
 # - 30 deg azimuth steps for fast and default: the environment's step is one solver step,
 #   4 ms of flight.
+# - a relaxation of 0.3 of a step at the preset's own dpsi, i.e. 1 - 0.7^(10/dpsi) per
+#   10 deg (SolverSettings.relaxation is per 10 deg of rotation): at the defaults' rate,
+#   0.3 per 10 deg (0.66 a step at 30 deg), C_T fell 7.4 % (default), 4.6 % (fast) and
+#   12.5 % (fine) below the reference, against +0.9 %, +1.0 % and -7.2 % (docs/fidelity.md).
+
+
+def _relaxation_of_one_step(fraction: float, dpsi_deg: float) -> float:
+    """`relaxation` (per 10 deg) that relaxes `fraction` in one step of dpsi_deg."""
+    return 1.0 - (1.0 - fraction) ** (10.0 / dpsi_deg)
+
+
 FIDELITIES = {
     "fast": SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
                            max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=5.0,
-                           particle_precision="float32"),
+                           particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0)),
     "default": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
                               max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=5.0,
-                              particle_precision="float32"),
+                              particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0)),
     "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,
-                           particle_precision="float32"),
+                           particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 20.0)),
     # the "fast" preset before the presets were measured (a 2-revolution wake): the shipped
     # PPO policies were trained on it (agents/results), so it stays for them
     "short-wake": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
-                                 max_wake_age_revs=2.0, wake_fade_revs=0.5),
+                                 max_wake_age_revs=2.0, wake_fade_revs=0.5,
+                                 relaxation=_relaxation_of_one_step(0.3, 30.0)),
 }
 
 

@@ -23,10 +23,11 @@ class Loads:
     CT: float
     CQ: float
     CP: float
-    strip_r_m: np.ndarray = field(repr=False)
-    strip_lift_n_m: np.ndarray = field(repr=False)
-    strip_cl: np.ndarray = field(repr=False)
-    strip_gamma: np.ndarray = field(repr=False)
+    # sectional loads of blade 0 (empty from a model without blades, the BEMT twin)
+    strip_r_m: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    strip_lift_n_m: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    strip_cl: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    strip_gamma: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
 
 

@@ -22,25 +22,14 @@ from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
-
 import numpy as np
 
 from .. import _checks
 from ..errors import SolverDivergenceError
+from ..solver.loads import Loads
 from .bemt import TWO_PI, InflowLag, bemt
 
 TWIN_DPSI_DEG = 30.0  # the step of the vortex presets the twin stands in for (4 ms at 1250 rpm)
-
-
-@dataclass
-class TwinLoads:
-    thrust_n: float
-    torque_nm: float
-    power_w: float
-    CT: float
-    CQ: float
-    CP: float
 
 
 class BEMTTwin:
@@ -161,7 +150,7 @@ class BEMTTwin:
                 raise ValueError(f"freestream_m_s must be (0, 0, w) with w finite, got {freestream_m_s!r}")
             self.freestream = v
 
-    def step(self) -> TwinLoads:
+    def step(self) -> Loads:
         """Loads at the current time, then the inflow and the hub advance by dt."""
         v = self.inflow.v
         ct = self.thrust_coefficient(v)
@@ -180,7 +169,7 @@ class BEMTTwin:
         self.time_s += self.dt
         self.hub_z += self.climb_velocity_m_s * self.dt
         cq = torque / (self._thrust_scale * self.R)
-        return TwinLoads(thrust, torque, power, ct, cq, cq)
+        return Loads(thrust, torque, power, ct, cq, cq)
 
     def translate(self, dz_m: float, *, with_wake: bool = True):
         """Move the hub up by dz_m (the twin has no wake; with_wake is accepted for the

@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from agents.common import limit_threads
-from agents.evaluate import add_common_arguments, env_kwargs_for, make_env, report
+from agents.evaluate import add_common_arguments, env_kwargs_for, make_env, parse_settings, report
 
 
 def main(argv=None) -> int:
@@ -31,7 +31,7 @@ def main(argv=None) -> int:
     from rotor_gym.envs.controllers import FixedCollective, SinkRatePD
     from rotor_gym.evaluation import evaluate
 
-    env_kwargs = env_kwargs_for(None, args.fidelity)  # one solver step per decision: the PD's own rate
+    env_kwargs = env_kwargs_for(None, args.fidelity, parse_settings(args.set))  # the PD acts every solver step
     env = make_env(env_kwargs)
     seeds = range(args.seed_start, args.seed_start + args.episodes)
     makers = {"pd": lambda: SinkRatePD(env), "fixed": lambda: FixedCollective(env, args.fixed_offset)}

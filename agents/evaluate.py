@@ -28,6 +28,8 @@ def add_common_arguments(p):
     p.add_argument("--fidelity", default=None, choices=ENV_FIDELITIES,
                    help="solver preset (rotor_gym.fidelity); default: the one in the model's run.json, else the "
                         "registered environment's")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="a LandingConfig field for this evaluation, e.g. --set gust_max_m_s=1 --set mass_variation=0.1")
     p.add_argument("--json", type=Path, default=None, help="write the results here")
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
 
@@ -38,7 +40,23 @@ def make_env(env_kwargs: dict):
     return gym.make(MAKE_ID, **env_kwargs)
 
 
-def env_kwargs_for(model: Path | None, fidelity: str | None) -> dict:
+def parse_settings(items) -> dict:
+    """--set FIELD=VALUE pairs as a dict (values as Python literals, else strings)."""
+    import ast
+
+    out = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set expects FIELD=VALUE, got {item!r}")
+        try:
+            out[key.strip()] = ast.literal_eval(value.strip())
+        except (ValueError, SyntaxError):
+            out[key.strip()] = value.strip()
+    return out
+
+
+def env_kwargs_for(model: Path | None, fidelity: str | None, overrides: dict | None = None) -> dict:
     """The environment a model is evaluated on: the env_kwargs of the run.json beside it
     (fidelity, decision interval, shaping: what it was trained on), the registered
     default without one; --fidelity overrides the preset."""
@@ -51,6 +69,7 @@ def env_kwargs_for(model: Path | None, fidelity: str | None) -> dict:
     if fidelity is not None:
         kwargs["fidelity"] = fidelity
     kwargs.setdefault("fidelity", "default")
+    kwargs.update(overrides or {})
     return kwargs
 
 
@@ -86,7 +105,7 @@ def main(argv=None) -> int:
         vecnorm = args.model.with_name(stem)
     from rotor_gym.evaluation import SB3Policy, evaluate
 
-    env_kwargs = env_kwargs_for(args.model, args.fidelity)
+    env_kwargs = env_kwargs_for(args.model, args.fidelity, parse_settings(args.set))
     env = make_env(env_kwargs)
     policy = SB3Policy(args.model, vecnorm, env=env)
     result = evaluate(env, policy, range(args.seed_start, args.seed_start + args.episodes), progress=True)

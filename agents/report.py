@@ -3,8 +3,8 @@
     python -m agents.report agents/results/ppo_seed*/evaluation.json agents/results/baselines.json \
         --json agents/results/evaluation.json
 
-Refuses files evaluated on different seeds or fidelities: the rows of one table must differ
-only in the policy.
+Refuses files evaluated on different seeds or tasks (fidelity, gusts, mass variation): the
+rows of one table differ only in the policy and how it meets the task (its decision interval).
 """
 
 from __future__ import annotations
@@ -16,21 +16,32 @@ import sys
 from pathlib import Path
 
 
+# how a policy meets the task, which may differ between the rows of one table
+AGENT_INTERFACE = ("control_interval_steps", "shaping_gamma", "max_flight_time_s")
+
+
+def _task(record) -> dict:
+    """The task a record was evaluated on: fidelity and LandingConfig changes, without the
+    agent's interface (decision interval, shaping, time limit)."""
+    kwargs = record.get("env_kwargs") or {"fidelity": record["fidelity"]}
+    return {k: v for k, v in kwargs.items() if k not in AGENT_INTERFACE}
+
+
 def merge(paths) -> dict:
-    results, seeds, fidelity, sources = {}, None, None, {}
+    results, seeds, fidelity, task, sources = {}, None, None, None, {}
     for path in paths:
         record = json.loads(Path(path).read_text())
         if seeds is None:
-            seeds, fidelity = record["seeds"], record["fidelity"]
-        elif record["seeds"] != seeds or record["fidelity"] != fidelity:
-            raise ValueError(f"{path} was evaluated on seeds {record['seeds']} at fidelity {record['fidelity']!r}, "
-                             f"the others on seeds {seeds} at {fidelity!r}")
+            seeds, fidelity, task = record["seeds"], record["fidelity"], _task(record)
+        elif record["seeds"] != seeds or _task(record) != task:
+            raise ValueError(f"{path} was evaluated on seeds {record['seeds']} with {_task(record)}, "
+                             f"the others on seeds {seeds} with {task}")
         for name, result in record["results"].items():
             if name in results:
                 raise ValueError(f"policy name {name!r} appears twice (in {sources[name]} and {path})")
             results[name] = result
             sources[name] = {"file": str(path), "command": record.get("command"), "model": record.get("model")}
-    return {"seeds": seeds, "fidelity": fidelity, "results": results, "sources": sources}
+    return {"seeds": seeds, "fidelity": fidelity, "task": task, "results": results, "sources": sources}
 
 
 def main(argv=None) -> int:

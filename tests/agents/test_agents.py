@@ -173,3 +173,25 @@ def test_init_from_starts_a_new_run_from_a_model_and_its_statistics(smoke_run, t
     assert 128 <= run["timesteps"] < 256
     with pytest.raises(SystemExit):
         train_ppo.parse_args(["--out", str(out), "--init-from", "a.zip", "--resume", "b.zip"])
+
+
+def test_report_refuses_rows_from_different_tasks_but_not_different_decision_intervals(tmp_path):
+    from agents.evaluate import parse_settings
+    from agents.report import merge
+
+    summary = {"success_rate": 1.0}
+    base = {"seeds": [1000, 1099], "fidelity": "default", "results": {}}
+    recs = {
+        "ppo": {**base, "env_kwargs": {"fidelity": "default", "control_interval_steps": 8}, "results": {"ppo": {"summary": summary}}},
+        "pd": {**base, "env_kwargs": {"fidelity": "default"}, "results": {"pd": {"summary": summary}}},
+        "gust": {**base, "env_kwargs": {"fidelity": "default", "gust_max_m_s": 1.0}, "results": {"g": {"summary": summary}}},
+    }
+    for name, rec in recs.items():
+        (tmp_path / f"{name}.json").write_text(json.dumps(rec))
+    assert set(merge([tmp_path / "ppo.json", tmp_path / "pd.json"])["results"]) == {"ppo", "pd"}
+    with pytest.raises(ValueError, match="gust_max_m_s"):
+        merge([tmp_path / "ppo.json", tmp_path / "gust.json"])
+    assert parse_settings(["gust_max_m_s=1", "mass_variation=0.1", "rotor=caradonna-tung"]) == {
+        "gust_max_m_s": 1, "mass_variation": 0.1, "rotor": "caradonna-tung"}
+    with pytest.raises(ValueError, match="FIELD=VALUE"):
+        parse_settings(["gust"])

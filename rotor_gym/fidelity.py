@@ -42,8 +42,8 @@ FIDELITIES = {
                               particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0)),
     "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,
                            particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 20.0)),
-    # the "fast" preset before the presets were measured (a 2-revolution wake): the shipped
-    # PPO policies were trained on it (agents/results), so it stays for them
+    # the "fast" preset before the presets were measured (a 2-revolution wake), kept as the
+    # example of what a short wake loses (the PPO policies of before were trained on it)
     "short-wake": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
                                  max_wake_age_revs=2.0, wake_fade_revs=0.5,
                                  relaxation=_relaxation_of_one_step(0.3, 30.0)),

@@ -153,7 +153,7 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment():
 
     shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0"
     env = gym.make(ENV_ID, **env_kwargs_for(shipped / "model.zip", None))  # what it was trained on
-    policy = SB3Policy(shipped / "best_model.zip", shipped / "best_vecnormalize.pkl", env=env)
+    policy = SB3Policy(shipped / "model.zip", shipped / "vecnormalize.pkl", env=env)  # the final model
     v_safe = env.unwrapped.config.safe_touchdown_m_s
     for seed in (1000, 1001):  # the first evaluation seeds
         m = run_episode(env, policy, seed=seed)

@@ -11,10 +11,11 @@ if ENV_ID not in registry:
         id=ENV_ID,
         entry_point="rotor_gym.envs.landing:RotorGroundEffectEnv",
         max_episode_steps=2000,
-        # about the PD baseline's mean return on evaluation seeds 1000-1049 at the fast
-        # fidelity (89.9; agents/results/baselines.json): a policy at or above it is "solved".
-        # The shipped PPO policy (agents/results/ppo_seed0/best_model.zip) scored 93.2.
-        reward_threshold=90.0,
+        # the rule: the PD baseline's mean return on the evaluation seeds 1000-1099 at the
+        # registered configuration, to one decimal (90.87; agents/results/baselines.json,
+        # tests/agents/test_agents.py holds the two together): "solved" is at least as good as
+        # the shipped controller
+        reward_threshold=90.9,
         kwargs={"fidelity": "default"},
     )
 

@@ -195,3 +195,13 @@ def test_report_refuses_rows_from_different_tasks_but_not_different_decision_int
         "gust_max_m_s": 1, "mass_variation": 0.1, "rotor": "caradonna-tung"}
     with pytest.raises(ValueError, match="FIELD=VALUE"):
         parse_settings(["gust"])
+
+
+def test_reward_threshold_is_the_pd_baselines_return_on_the_evaluation_seeds():
+    """The registered threshold follows its rule: PD's mean return on seeds 1000-1099 at the
+    registered configuration (agents/results/baselines.json), to one decimal."""
+    from pathlib import Path
+
+    record = json.loads((Path(__file__).resolve().parents[2] / "agents" / "results" / "baselines.json").read_text())
+    assert record["seeds"] == [1000, 1099] and record["env_kwargs"] == {"fidelity": gym.spec(ENV_ID).kwargs["fidelity"]}
+    assert gym.spec(ENV_ID).reward_threshold == round(record["results"]["pd"]["summary"]["return_mean"], 1)

@@ -84,7 +84,7 @@ class Simulation:
         self.R = float(rotor.radius_m)
         self.rho = float(rotor.air_density_kg_m3)
         self.nb = int(rotor.n_blades)
-        # blade symmetry (settings): the wake of blade 0 alone is stored; nw blades' wakes
+        # blade symmetry (settings): only blade 0's wake is stored (nw = 1), else every blade's
         self.symmetric = s.blade_symmetry and self.nb > 1 and self.omega > 0.0
         self.nw = 1 if self.symmetric else self.nb
         self._copies = self.nb // self.nw  # copies of each stored wake element in the flow

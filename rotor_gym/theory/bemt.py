@@ -130,9 +130,11 @@ class InflowLag:
         flow = climb_velocity_m_s + 2.0 * self.quasi_steady(thrust_n, climb_velocity_m_s)
         return 4.0 * self.R / (3.0 * math.pi * flow) if flow > 0.0 else math.inf
 
-    def step(self, dt_s: float, thrust_n: float, climb_velocity_m_s: float = 0.0) -> float:
-        """Advance dt_s with the thrust held; returns the new induced velocity (m/s)."""
-        target = self.quasi_steady(thrust_n, climb_velocity_m_s)
+    def step(self, dt_s: float, thrust_n: float, climb_velocity_m_s: float = 0.0, target_factor: float = 1.0) -> float:
+        """Advance dt_s with the thrust held; returns the new induced velocity (m/s).
+        target_factor scales the momentum inflow the lag tends to (a ground effect on the
+        induced velocity), not its time constant."""
+        target = target_factor * self.quasi_steady(thrust_n, climb_velocity_m_s)
         tau = self.time_constant(thrust_n, climb_velocity_m_s)
         dt = _checks.positive("dt_s", dt_s)
         if math.isfinite(tau):

@@ -83,7 +83,8 @@ class BEMTTwin:
         self.freestream = np.zeros(3)
         self.step_index = 0
         self.time_s = 0.0
-        self.inflow = InflowLag(self.R, self.rho, self._steady_inflow())
+        self.inflow = InflowLag(self.R, self.rho)
+        self.inflow.v = self._steady_inflow()
 
     # ------------------------------------------------------------------ model
     @property
@@ -124,13 +125,12 @@ class BEMTTwin:
         v = max(1e-3, math.sqrt(max(self.thrust_coefficient(0.0), 1e-9) * self._thrust_scale
                                 / (2.0 * self.rho * math.pi * self.R**2)))
         g = self.ground_factor()
-        lag = InflowLag(self.R, self.rho)
         for _ in range(100):
             thrust = self.thrust_coefficient(v) * self._thrust_scale
-            res = v - g * lag.quasi_steady(thrust, self._axial_velocity())
+            res = v - g * self.inflow.quasi_steady(thrust, self._axial_velocity())
             h = 1e-6 * max(v, 1.0)
             thrust2 = self.thrust_coefficient(v + h) * self._thrust_scale
-            res2 = v + h - g * lag.quasi_steady(thrust2, self._axial_velocity())
+            res2 = v + h - g * self.inflow.quasi_steady(thrust2, self._axial_velocity())
             v_new = v - res * h / (res2 - res)
             if abs(v_new - v) < 1e-13 * max(v, 1.0):
                 return v_new
@@ -159,12 +159,8 @@ class BEMTTwin:
         torque = power / self.omega
         if not (math.isfinite(thrust) and math.isfinite(torque)):
             raise SolverDivergenceError(self.step_index, "loads are not finite")
-        g = self.ground_factor()
         # the lag towards the ground-reduced momentum inflow of this thrust
-        target = g * self.inflow.quasi_steady(thrust, self._axial_velocity())
-        tau = self.inflow.time_constant(thrust, self._axial_velocity())
-        if math.isfinite(tau):
-            self.inflow.v = target + (v - target) * math.exp(-self.dt / tau)
+        self.inflow.step(self.dt, thrust, self._axial_velocity(), target_factor=self.ground_factor())
         self.step_index += 1
         self.time_s += self.dt
         self.hub_z += self.climb_velocity_m_s * self.dt

@@ -25,7 +25,7 @@ from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.lattice import build_local_lattice, rotation_z
 from ..kernels.linalg import lu_factor, lu_solve
-from ..kernels.particles import particles_on_points, particles_on_targets, with_images
+from ..kernels.particles import particles_on_targets, with_images
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
 from ..wake.dynamics import fade_weights, prune_mask, relaxation_per_step, stretch_and_relax
 from ..wake.merge import merge_groups
@@ -330,10 +330,9 @@ class Simulation:
             return
         t = np.ascontiguousarray(targets.T)
         u = np.zeros_like(t)
-        g = np.zeros((9, 0))
-        particles_on_points(t, np.full(t.shape[1], -1.0), self._replicate(self.p_pos, 0),
-                            self._replicate(self._source_alpha(), 0), np.tile(self.p_sigma**2, self._copies),
-                            self.ground, False, u, g)
+        spos, salpha, ssig2 = self._particle_sources()
+        particles_on_targets(t, np.full(t.shape[1], -1.0), spos, salpha, ssig2, spos.shape[1], t.shape[1], u,
+                             np.zeros((9, 0)))
         out += u.T
 
     def induced_velocity(self, points: np.ndarray, *, include_bound: bool = True) -> np.ndarray:

@@ -67,8 +67,8 @@ def self_gradient(alpha, sigma2):
     """(9, N) velocity gradient of each particle at its own centre, -q(0)/(4 pi) eps . alpha
     with q(0) = 5/(2 sigma^3) (physics.md sec. 3): a pure rotation about alpha, which adds
     nothing to the stretching rate but enters the Cayley map's matrix, where it damps the
-    increment across alpha. The solver keeps it: left out (self_term=self_gradient(...)),
-    the 8 deg run at the defaults diverged at step 712 (docs/wake.md)."""
+    increment across alpha. The solver keeps it: left out (the Cayley map of grad minus
+    this), the 8 deg run at the defaults diverged at step 712 (docs/wake.md)."""
     c = -5.0 / (8.0 * np.pi * sigma2 * np.sqrt(sigma2))
     ax, ay, az = c * alpha
     g = np.zeros((9, alpha.shape[1]))
@@ -76,15 +76,14 @@ def self_gradient(alpha, sigma2):
     return g
 
 
-def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_index: int, self_term=None):
+def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_index: int):
     """Strengths after one step of vortex stretching (Cayley map of the frozen gradient,
     kernels/particles.stretch_step) and Pedrizzetti relaxation towards the local vorticity.
 
-    grad: (9, N) velocity gradient at the particles; self_term: a part of it to leave out
-    of the stretching (None in the solver: see self_gradient); relaxation: the fraction
-    of this step (relaxation_per_step)."""
+    grad: (9, N) velocity gradient at the particles, each particle's own term included
+    (see self_gradient); relaxation: the fraction of this step (relaxation_per_step)."""
     if scheme != "none":
-        alpha = stretch_step(alpha, grad if self_term is None else grad - self_term, dt, scheme)
+        alpha = stretch_step(alpha, grad, dt, scheme)
     if relaxation > 0.0:
         alpha = np.ascontiguousarray(relax_to_vorticity(alpha, grad, relaxation))
     if not np.all(np.isfinite(alpha)):

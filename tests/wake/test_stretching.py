@@ -43,13 +43,13 @@ def test_the_own_term_changes_the_cayley_step_and_leaving_it_out_is_the_others_m
     sigma2 = np.array([0.1, 0.1]) ** 2
     g = _gradient(pos, alpha, sigma2)
     dt = 1.0 / np.max(np.abs(g - self_gradient(alpha, sigma2)))
-    step = stretch_and_relax(alpha, g, dt, "transposed", 0.0, 0, self_term=self_gradient(alpha, sigma2))
+    step = stretch_step(alpha, g - self_gradient(alpha, sigma2), dt, "transposed")
     for p, q in ((0, 1), (1, 0)):
         g_other = _gradient(pos[:, p:p + 1], alpha[:, p:p + 1], sigma2[p:p + 1],
                             (pos[:, q:q + 1], alpha[:, q:q + 1], sigma2[q:q + 1]))
         expect = stretch_step(alpha[:, p:p + 1], g_other, dt, "transposed")
         np.testing.assert_allclose(step[:, p:p + 1], expect, rtol=1e-12, atol=1e-15)
-    with_self = stretch_step(alpha, g, dt, "transposed")
+    with_self = stretch_and_relax(alpha, g, dt, "transposed", 0.0, 0)  # the solver's step
     assert np.max(np.abs(with_self - step)) > 0.04 * np.max(np.abs(step - alpha))
 
 
@@ -68,7 +68,8 @@ def test_total_strength_change_of_the_solver_step_and_its_order(fade, own_term):
     rate_max = np.max(np.abs(g - own))
     changes = []
     for dt in (0.2 / rate_max, 0.1 / rate_max, 0.05 / rate_max):
-        new = stretch_and_relax(alpha, g, dt, "transposed", 0.0, 0, self_term=None if own_term else own)
+        new = (stretch_and_relax(alpha, g, dt, "transposed", 0.0, 0) if own_term
+               else stretch_step(alpha, g - own, dt, "transposed"))
         changes.append(np.linalg.norm(new.sum(axis=1) - alpha.sum(axis=1)) / scale)
     order = np.log2(changes[1] / changes[2])
     if fade:

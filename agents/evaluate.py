@@ -73,12 +73,11 @@ def env_kwargs_for(model: Path | None, fidelity: str | None, overrides: dict | N
     return kwargs
 
 
-def report(name_to_result: dict, args, extra: dict | None = None, env_kwargs: dict | None = None) -> dict:
+def report(name_to_result: dict, args, extra: dict | None, env_kwargs: dict) -> dict:
     from rotor_gym.evaluation import finite_or_none, format_table
     from rotor_gym.io.files import write_json
 
     print(format_table({k: v["summary"] for k, v in name_to_result.items()}))
-    env_kwargs = env_kwargs or {"fidelity": args.fidelity}
     record = {"env_id": ENV_ID, "fidelity": env_kwargs["fidelity"], "env_kwargs": env_kwargs,
               "seeds": [args.seed_start, args.seed_start + args.episodes - 1],
               "results": name_to_result, "machine": machine(), "command": " ".join(sys.argv),

@@ -152,7 +152,6 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
         bar = tqdm(total=n_steps, desc=f"{getattr(sim.rotor, 'name', 'rotor')}", unit="step", leave=False,
                    disable=None, mininterval=1.0)
     loads = None
-    i = 0
     try:
         for i in range(n_steps):
             if i < ramp_steps:

@@ -81,7 +81,8 @@ def test_vecnormalize_statistics_load_for_evaluation_without_updating(smoke_run)
 def test_resume_goes_on_from_a_checkpoint(smoke_run, tmp_path):
     ckpt = sorted((smoke_run / "checkpoints").glob("ppo_*_steps.zip"), key=lambda p: int(p.stem.split("_")[1]))[-1]
     argv = ["--seed", "3", "--timesteps", "512", "--n-steps", "64", "--n-envs", "1", "--vec-env", "dummy",
-            "--eval-freq", "100000", "--checkpoint-freq", "100000", "--resume", str(ckpt), "--out", str(tmp_path), "--no-progress"]
+            "--eval-freq", "100000", "--checkpoint-freq", "100000", "--resume", str(ckpt), "--out", str(tmp_path), "--no-progress",
+            "--allow-dirty"]  # the refusal of a dirty tree has its own test
     assert train_ppo.main(argv) == 0
     run = json.loads((tmp_path / "run.json").read_text())
     assert run["timesteps"] >= 512 and run["resumed_from"] == str(ckpt)

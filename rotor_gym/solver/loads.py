@@ -31,28 +31,29 @@ class Loads:
 
 
 
-def blade_loads(sim, geo, bound, u_mid) -> Loads:
-    """Loads of simulation `sim` at its current time from the induced velocity u_mid at the
-    bound-segment midpoints (geo: its blade geometry, bound: its bound segments).
+def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
+    """Loads of simulation `sim` (its configuration) in state st, the bound circulation
+    solved, from the induced velocity u_mid at the bound-segment midpoints (geo: the blade
+    geometry of st, bound: its bound segments).
 
     u_mid covers the first sim.nw blades' segments: every blade, or with blade symmetry
     blade 0 alone, whose forces then stand for each of the sim.nb identical blades."""
     lat = geo["lattice"]
     nb, nc, nsw, nh = sim.nw, sim.nc, sim.nsw, sim.n_hub
-    hub = sim.hub
+    hub = np.array([0.0, 0.0, st.hub_z])
     per_blade = bound[0].shape[0] // sim.nb
     n = nb * per_blade
     x1b, x2b, gb = (a[:n] for a in bound)
     n_span_seg = (nc + 1) * nsw
     gb = gb.copy()
-    if sim.wake_gamma.shape[1] > 0:
+    if st.wake_gamma.shape[1] > 0:
         # the trailing-edge segment also carries the newest wake ring (same nodes)
         for b in range(nb):
             lo = b * per_blade + nc * nsw
-            gb[lo:lo + nsw] += sim.wake_gamma[b, 0]
+            gb[lo:lo + nsw] += st.wake_gamma[b, 0]
     mid = 0.5 * (x1b + x2b)
     u = u_mid
-    urel = u + sim.freestream - sim._blade_velocity(mid)
+    urel = u + st.freestream - sim.blade_velocity(st, mid)
     force = sim.rho * gb[:, None] * np.cross(urel, x2b - x1b)
     if nh:
         # the hub strip is a model of the root vortex's path, not a lifting surface
@@ -61,7 +62,7 @@ def blade_loads(sim, geo, bound, u_mid) -> Loads:
         mask = np.concatenate([hub_seg.ravel(), np.zeros(nc * (nsw + 1), dtype=bool)])
         force[np.tile(mask, nb)] = 0.0
     # unsteady term, rho dG/dt A n per panel, at the panel centres
-    dgdt = (sim.gamma[:nb] - sim.gamma_prev[:nb]) / sim.dt
+    dgdt = (st.gamma[:nb] - st.gamma_prev[:nb]) / sim.dt
     area = lat.areas[None]
     pn = geo["panel_nodes"][:nb]
     centres = 0.25 * (pn[:, :-1, :-1] + pn[:, :-1, 1:] + pn[:, 1:, :-1] + pn[:, 1:, 1:])
@@ -83,7 +84,7 @@ def blade_loads(sim, geo, bound, u_mid) -> Loads:
     r_strip = lat.strip_r_m
     width = lat.strip_width_m
     chord = lat.strip_chord_m
-    rot = rotation_z(sim.azimuth_rad)
+    rot = rotation_z(st.azimuth_rad)
     e_r = rot @ np.array([1.0, 0.0, 0.0])
     # section relative velocity at the bound segments of each strip (blade 0)
     ur = urel[:n_span_seg].reshape(nc + 1, nsw, 3)[:-1, nh:].mean(axis=0)
@@ -91,7 +92,7 @@ def blade_loads(sim, geo, bound, u_mid) -> Loads:
     e_l = np.cross(ur, e_r)
     e_l /= np.maximum(np.linalg.norm(e_l, axis=1, keepdims=True), 1e-300)
     lift = np.einsum("ij,ij->i", strip_force, e_l) / np.abs(width)
-    v_kin = sim.freestream - sim._blade_velocity(hub + np.outer(r_strip, e_r))
+    v_kin = st.freestream - sim.blade_velocity(st, hub + np.outer(r_strip, e_r))
     v_kin = v_kin - np.outer(v_kin @ e_r, e_r)
     q_ref = 0.5 * sim.rho * np.sum(v_kin**2, axis=1) * chord
     cl = lift / np.maximum(q_ref, 1e-300)
@@ -103,7 +104,7 @@ def blade_loads(sim, geo, bound, u_mid) -> Loads:
         rn = lat.span_nodes_m
         r4 = np.abs(rn[1:] ** 4 - rn[:-1] ** 4) / 4.0
         torque += sim.nb * math.fsum(0.5 * sim.rho * sim.omega**2 * chord * cd0 * r4)
-    gamma_strip = sim.gamma[0, -1].copy()
+    gamma_strip = st.gamma[0, -1].copy()
     power = torque * sim.omega
     A = math.pi * sim.R**2
     vt = sim.omega * sim.R
@@ -113,5 +114,5 @@ def blade_loads(sim, geo, bound, u_mid) -> Loads:
     else:
         ct = cq = float("nan")
     if not (math.isfinite(thrust) and math.isfinite(torque)):
-        raise SolverDivergenceError(sim.step_index, "loads are not finite")
+        raise SolverDivergenceError(st.step_index, "loads are not finite")
     return Loads(thrust, torque, power, ct, cq, cq, r_strip.copy(), lift, cl, gamma_strip)

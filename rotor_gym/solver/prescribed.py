@@ -182,8 +182,8 @@ def prescribed_wake_hover(rotor, collective_deg: float = 8.0, settings: SolverSe
     nb, nc, ns = sim.nb, sim.nc, sim.ns
     col = geo["collocation"].reshape(-1, 3)
     nrm = geo["normals"].reshape(-1, 3)
-    a_bound = sim._influence_matrix()
-    rhs = -np.einsum("ij,ij->i", -sim._blade_velocity(col), nrm)
+    a_bound = sim._influence_matrix(sim.state)
+    rhs = -np.einsum("ij,ij->i", -sim.blade_velocity(sim.state, col), nrm)
     x1b, x2b = sim._bound_geometry(geo)
     mid = 0.5 * (x1b + x2b)
     n_age = int(round(wake_revolutions * 360.0 / settings.dpsi_deg))
@@ -200,14 +200,13 @@ def prescribed_wake_hover(rotor, collective_deg: float = 8.0, settings: SolverSe
                 segs = _wake_segments(sim, nodes, sim._gamma_ext(unit))
                 a[:, (b * nc + nc - 1) * ns + k] += np.einsum("ij,ij->i", _velocity(sim, col, segs), nrm)
         gamma = np.linalg.solve(a, rhs).reshape(nb, nc, ns)
-        sim.gamma = gamma
-        sim.gamma_prev = gamma  # steady: no unsteady term
         gamma_te = sim._gamma_ext(gamma[:, -1])
         bound = (x1b, x2b, sim._bound_circulation(gamma))
         u_mid = _velocity(sim, mid, bound) + _velocity(sim, mid, _wake_segments(sim, nodes, gamma_te))
-        # blade_loads adds the newest wake ring's circulation to the trailing-edge segment
-        sim.wake_gamma = gamma_te[:, None, :]
-        return blade_loads(sim, geo, bound, u_mid)
+        # steady: no unsteady term (gamma_prev = gamma); blade_loads adds the newest wake
+        # ring's circulation to the trailing-edge segment
+        st = sim.state.replace(gamma=gamma, gamma_prev=gamma, wake_gamma=gamma_te[:, None, :])
+        return blade_loads(sim, st, geo, bound, u_mid)
 
     # the first geometry from blade-element momentum theory (a lattice without a wake has
     # closed rings on the blade and carries no lift, so it cannot start the loop)

@@ -157,7 +157,7 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
             if i < ramp_steps:
                 sim.set_controls(collective_deg=startup_collective(target, i, ramp_steps))
                 if i == 0:
-                    sim.prev_collective_deg = sim.collective_deg
+                    sim.hold_collective()
             elif trim is not None:
                 sim.set_controls(collective_deg=trim.collective(i, ct, target if i == ramp_steps else sim.collective_deg))
             elif i == ramp_steps:

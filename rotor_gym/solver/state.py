@@ -1,19 +1,60 @@
 """The solver's state as one value: every array and number a Simulation evolves.
 
-`Simulation.snapshot()` returns a SolverState (a deep copy) and `Simulation.restore()`
-takes one back, after which the trajectory repeats exactly. Everything else in a
-Simulation is configuration (rotor, settings) or a cache that restore() invalidates.
+The step is a function of it: `Simulation.advance(state)` returns a new SolverState (and
+the loads) and leaves its argument untouched, so a state can be kept, stepped twice or
+sent to another process. `Simulation.state` is the current one; `snapshot()` is a copy of
+it and `restore()` takes one back, after which the trajectory repeats exactly. Everything
+else in a Simulation is configuration (rotor, settings) or a cache that depends on the
+configuration and the state alone (the lattice, the factored influence matrix).
+
+The dataclass is frozen: a state is changed only by building a new one (`replace`), and
+the arrays of a state that the step returns are never written by a later step.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 from dataclasses import dataclass, fields
+from typing import NamedTuple
 
 import numpy as np
 
 
-@dataclass
+class ParticleArrays(NamedTuple):
+    """The wake's particles, stored blade(s) only: positions and strengths (3, N), cores,
+    blade and span-strip tags (-1: hub strip), the fractional step at which the vorticity
+    left the blade, and whether each is the result of merging old particles."""
+
+    pos: np.ndarray
+    alpha: np.ndarray
+    sigma: np.ndarray
+    blade: np.ndarray
+    span: np.ndarray
+    birth: np.ndarray
+    merged: np.ndarray
+
+    @classmethod
+    def empty(cls) -> "ParticleArrays":
+        return cls(np.zeros((3, 0)), np.zeros((3, 0)), np.zeros(0), np.zeros(0, dtype=np.int32),
+                   np.zeros(0, dtype=np.int32), np.zeros(0), np.zeros(0, dtype=bool))
+
+    def select(self, keep: np.ndarray) -> "ParticleArrays":
+        """The particles where keep (a boolean mask) is True, in their order."""
+        return ParticleArrays(np.ascontiguousarray(self.pos[:, keep]), np.ascontiguousarray(self.alpha[:, keep]),
+                              *(a[keep] for a in self[2:]))
+
+    def append(self, others) -> "ParticleArrays":
+        """These particles followed by those of each ParticleArrays in `others`."""
+        parts = [self, *others]
+        return ParticleArrays(*(np.ascontiguousarray(np.concatenate([p[i] for p in parts], axis=-1))
+                                for i in range(len(self))))
+
+
+_PARTICLE_FIELDS = {f"p_{name}": name for name in ParticleArrays._fields}
+
+
+@dataclass(frozen=True)
 class SolverState:
     step_index: int
     time_s: float
@@ -47,19 +88,21 @@ class SolverState:
     def names(cls) -> tuple[str, ...]:
         return tuple(f.name for f in fields(cls))
 
-    @classmethod
-    def of(cls, obj) -> "SolverState":
-        """A deep copy of the state held in the attributes of obj (a Simulation)."""
-        return cls(**{k: copy.deepcopy(getattr(obj, k)) for k in cls.names()})
-
     def copy(self) -> "SolverState":
         return copy.deepcopy(self)
 
-    def apply_to(self, obj) -> None:
-        """Write a deep copy of this state into the attributes of obj."""
-        for k in self.names():
-            setattr(obj, k, copy.deepcopy(getattr(self, k)))
+    def replace(self, **changes) -> "SolverState":
+        """A new state with the given fields changed (the others shared with this one)."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def particles(self) -> ParticleArrays:
+        return ParticleArrays(*(getattr(self, f) for f in _PARTICLE_FIELDS))
+
+    def with_particles(self, p: ParticleArrays, **changes) -> "SolverState":
+        return self.replace(**{f: getattr(p, name) for f, name in _PARTICLE_FIELDS.items()}, **changes)
 
     @property
     def n_particles(self) -> int:
+        """Stored particles (with blade symmetry, those of blade 0 alone)."""
         return int(self.p_sigma.shape[0])

@@ -11,13 +11,17 @@ Per time step n (Katz & Plotkin ch. 13, with the thesis's vorton wake):
 5. shed the trailing-edge row (its circulation is the trailing-edge ring's at t_n),
    convert rings older than the buffer into particles, prune.
 
-All state lives in plain numpy arrays (`snapshot()` / `restore()`); nothing is hidden in
-numba objects, so a simulation pickles.
+The step is a function of one SolverState (solver/state.py), Simulation.advance: state ->
+(state, loads). The state is plain numpy arrays and numbers; nothing is hidden in numba
+objects, so a simulation pickles. The wake's dynamics (convection, stretching and
+relaxation, shedding and conversion, merging, fading, pruning) are functions on arrays in
+rotor_gym/wake; the loads are solver/loads.py.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -28,18 +32,38 @@ from ..kernels.linalg import lu_factor, lu_solve
 from ..kernels.particles import particles_on_targets, with_images
 from ..kernels.summation import particle_sum
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
-from ..wake.dynamics import fade_weights, prune_mask, relaxation_per_step, stretch_and_relax
+from ..wake.convection import checked_speed, euler_move, wake_velocity
+from ..wake.dynamics import fade_weights, prune, relaxation_per_step, stretch_and_relax
 from ..wake.merge import merge_groups
-from ..wake.rings import convert_row, grid_circulation, grid_geometry, grid_segments, ring_corners
+from ..wake.rings import BufferRows, grid_circulation, grid_geometry, grid_segments, ring_corners, shed_and_convert
 from .loads import Loads, blade_loads
 from .profile import PhaseClock
 from .result import run_simulation
 from .settings import COLLECTIVE_LIMIT_DEG, SolverSettings
-from .state import SolverState
+from .state import ParticleArrays, SolverState
+
+
+class Sources(NamedTuple):
+    """Everything that induces velocity at one state, assembled once: the wake's filaments
+    (buffer rings and closing filaments, all blades), the bound segments' end points (their
+    circulation is known only after the solve) and the particles as kernel sources (all
+    blades, faded strengths, cores squared, ground images)."""
+
+    wake_segments: tuple | None
+    bound_x1: np.ndarray
+    bound_x2: np.ndarray
+    particle_pos: np.ndarray
+    particle_alpha: np.ndarray
+    particle_sigma2: np.ndarray
 
 
 class Simulation:
     """Free-wake UVLM of a rotor (or a fixed wing) with a vortex-particle wake.
+
+    The configuration (rotor, settings, the constants derived from them) is fixed at
+    construction; everything that evolves is one SolverState, `sim.state`. `advance(state)`
+    is the step as a function, state -> (state, loads); `step()` advances `sim.state`. The
+    state's fields read as attributes (`sim.p_pos`, `sim.hub_z`, ...).
 
     Parameters
     ----------
@@ -73,7 +97,7 @@ class Simulation:
             raise ValueError(f"settings must be a SolverSettings, got {type(self.settings).__name__}")
         s = self.settings
         self._check_collective(collective_deg)
-        self.climb_velocity_m_s = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
+        climb = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
         v = np.asarray(freestream_m_s, dtype=float)
         self.omega = float(rotor.omega_rad_s)
         if dt_s is None:
@@ -90,7 +114,7 @@ class Simulation:
         self.nw = 1 if self.symmetric else self.nb
         self._copies = self.nb // self.nw  # copies of each stored wake element in the flow
         self._blade_rotations = np.array([rotation_z(2.0 * math.pi * b / self.nb) for b in range(1, self.nb)])
-        self.freestream = self._checked_freestream(v, freestream_m_s)
+        freestream = self._checked_freestream(v, freestream_m_s)
         self.nc = s.n_chordwise
         self.ns = s.n_spanwise
         # With the hub-vortex root model the vortex grids carry one more strip, from the
@@ -112,36 +136,22 @@ class Simulation:
             h = height_over_R * self.R
         else:
             h = 0.0
-        # --- state (plain arrays; see snapshot()) ---
-        self.step_index = 0
-        self.time_s = 0.0
-        self.azimuth_rad = 0.0
-        self.collective_deg = float(collective_deg)
-        self.prev_collective_deg = float(collective_deg)
-        self.hub_z = float(h)
-        self.gamma = np.zeros((self.nb, self.nc, self.ns))
-        self.gamma_prev = np.zeros_like(self.gamma)
-        self.wake_nodes = np.zeros((self.nw, 0, self.nsw + 1, 3))
-        self.wake_gamma = np.zeros((self.nw, 0, self.nsw))
-        self.wake_birth = np.zeros(0, dtype=np.int64)
-        self.closing_gamma = np.zeros((self.nw, self.nsw))
-        self.last_converted_gamma = np.zeros((self.nw, self.nsw))
-        self.has_converted = False
-        self.p_pos = np.zeros((3, 0))
-        self.p_alpha = np.zeros((3, 0))
-        self.p_sigma = np.zeros(0)
-        self.p_blade = np.zeros(0, dtype=np.int32)
-        self.p_span = np.zeros(0, dtype=np.int32)
-        self.p_birth = np.zeros(0)  # fractional step at which each particle's vorticity left the blade
-        self.p_merged = np.zeros(0, dtype=bool)  # the result of merging old particles (wake/merge.py)
-        self.n_merged = 0
-        self.n_pruned = 0
-        self.n_ground_removed = 0
-        self.max_speed_over_tip = 0.0
+        p0 = ParticleArrays.empty()
+        gamma = np.zeros((self.nb, self.nc, self.ns))
+        self.state = SolverState(
+            step_index=0, time_s=0.0, azimuth_rad=0.0, collective_deg=float(collective_deg),
+            prev_collective_deg=float(collective_deg), hub_z=float(h), climb_velocity_m_s=climb,
+            freestream=freestream, gamma=gamma, gamma_prev=np.zeros_like(gamma),
+            wake_nodes=np.zeros((self.nw, 0, self.nsw + 1, 3)), wake_gamma=np.zeros((self.nw, 0, self.nsw)),
+            wake_birth=np.zeros(0, dtype=np.int64), closing_gamma=np.zeros((self.nw, self.nsw)),
+            last_converted_gamma=np.zeros((self.nw, self.nsw)), has_converted=False,
+            p_pos=p0.pos, p_alpha=p0.alpha, p_sigma=p0.sigma, p_blade=p0.blade, p_span=p0.span,
+            p_birth=p0.birth, p_merged=p0.merged, n_pruned=0, n_ground_removed=0, n_merged=0,
+            max_speed_over_tip=0.0)
         self._influence_key = None
         self._influence_lu = None
         self.clock = PhaseClock()  # wall time per phase of step(), off unless enabled
-        self._check_clearance()
+        self._check_clearance(self.state)
 
     # ------------------------------------------------------------------ helpers
     @staticmethod
@@ -169,12 +179,13 @@ class Simulation:
         """Every blade's particles (positions (3, N), strengths, cores, blade and span tags,
         birth steps): the stored ones, with blade symmetry also their rotated copies."""
         k = self._copies
-        blade = self.p_blade
+        st = self.state
+        blade = st.p_blade
         if self.symmetric:
-            blade = np.concatenate([np.full(self._n_stored, b, dtype=np.int32) for b in range(self.nb)])
-        return {"pos": self._replicate(self.p_pos, 0), "alpha": self._replicate(self.p_alpha, 0),
-                "sigma": np.tile(self.p_sigma, k), "blade": blade, "span": np.tile(self.p_span, k),
-                "birth": np.tile(self.p_birth, k)}
+            blade = np.concatenate([np.full(st.n_particles, b, dtype=np.int32) for b in range(self.nb)])
+        return {"pos": self._replicate(st.p_pos, 0), "alpha": self._replicate(st.p_alpha, 0),
+                "sigma": np.tile(st.p_sigma, k), "blade": blade, "span": np.tile(st.p_span, k),
+                "birth": np.tile(st.p_birth, k)}
 
     def _local(self, collective_deg: float):
         key = round(float(collective_deg), 12)
@@ -193,25 +204,21 @@ class Simulation:
 
     @property
     def hub(self) -> np.ndarray:
-        return np.array([0.0, 0.0, self.hub_z])
+        return np.array([0.0, 0.0, self.state.hub_z])
 
     @property
     def n_particles(self) -> int:
         """Particles in the wake of all blades (with blade symmetry, N x the stored ones)."""
-        return self.p_sigma.shape[0] * self._copies
+        return self.state.n_particles * self._copies
 
-    @property
-    def _n_stored(self) -> int:
-        return self.p_sigma.shape[0]
-
-    def _check_clearance(self):
+    def _check_clearance(self, st: SolverState):
         if not self.ground:
             return
-        geo = self.blade_geometry()
+        geo = self._geometry(st)
         zmin = float(np.min(geo["ring_nodes"][..., 2]))
         if zmin <= 0.0:
             raise ValueError(
-                f"height_over_R={self.hub_z / self.R:.4g} puts the blades at or below the ground "
+                f"height_over_R={st.hub_z / self.R:.4g} puts the blades at or below the ground "
                 f"(lowest lattice point z/R = {zmin / self.R:.4g}); allowed: blades entirely above z = 0"
             )
 
@@ -232,16 +239,20 @@ class Simulation:
 
         ring_nodes includes the hub strip (shaft to root cutout) when root_vortex='hub'.
         """
-        lat = self._local(self.collective_deg)
+        return self._geometry(self.state, azimuth_rad)
+
+    def _geometry(self, st: SolverState, azimuth_rad: float | None = None):
+        """blade_geometry of state st (at its azimuth, or at azimuth_rad)."""
+        lat = self._local(st.collective_deg)
         nb = self.nb
         ring_local = self._extended_ring_nodes(lat)
         rings = np.empty((nb,) + ring_local.shape)
         panels = np.empty((nb,) + lat.panel_nodes.shape)
         col = np.empty((nb,) + lat.collocation.shape)
         nrm = np.empty((nb,) + lat.normals.shape)
-        hub = self.hub
+        hub = np.array([0.0, 0.0, st.hub_z])
+        psi = st.azimuth_rad if azimuth_rad is None else azimuth_rad
         for b in range(nb):
-            psi = self.azimuth_rad if azimuth_rad is None else azimuth_rad
             rot = rotation_z(psi + 2.0 * math.pi * b / nb)
             rings[b] = ring_local @ rot.T + hub
             panels[b] = lat.panel_nodes @ rot.T + hub
@@ -249,14 +260,15 @@ class Simulation:
             nrm[b] = lat.normals @ rot.T
         return {"lattice": lat, "ring_nodes": rings, "panel_nodes": panels, "collocation": col, "normals": nrm}
 
-    def _blade_velocity(self, x: np.ndarray) -> np.ndarray:
-        """Velocity of blade material points x (..., 3): rotation, hub motion, pitch rate."""
-        rel = x - self.hub
+    def blade_velocity(self, st: SolverState, x: np.ndarray) -> np.ndarray:
+        """Velocity of blade material points x (..., 3) in state st: rotation, hub motion,
+        pitch rate."""
+        rel = x - np.array([0.0, 0.0, st.hub_z])
         v = np.zeros_like(x)
         v[..., 0] = -self.omega * rel[..., 1]
         v[..., 1] = self.omega * rel[..., 0]
-        v[..., 2] = self.climb_velocity_m_s
-        theta_dot = math.radians(self.collective_deg - self.prev_collective_deg) / self.dt
+        v[..., 2] = st.climb_velocity_m_s
+        theta_dot = math.radians(st.collective_deg - st.prev_collective_deg) / self.dt
         if theta_dot != 0.0:
             # feathering axis of each point's blade: radial direction tilted by precone
             beta = math.radians(self.rotor.precone_deg)
@@ -269,23 +281,30 @@ class Simulation:
         return v
 
     # ------------------------------------------------------------------ sources
-    def _wake_segments(self, te_nodes):
+    def sources(self, st: SolverState, geo=None) -> Sources:
+        """Every source of induced velocity in state st (geo: its blade geometry, if built)."""
+        geo = self._geometry(st) if geo is None else geo
+        x1b, x2b = self._bound_geometry(geo)
+        pos, alpha, s2 = self._particle_sources(st)
+        return Sources(self._wake_segments(st, geo["ring_nodes"][:self.nw, -1]), x1b, x2b, pos, alpha, s2)
+
+    def _wake_segments(self, st: SolverState, te_nodes):
         """Segments of the buffer rings (with the row touching the trailing edge) and closing filaments."""
         xs1, xs2, gs = [], [], []
-        nrows = self.wake_gamma.shape[1]
+        nrows = st.wake_gamma.shape[1]
         if nrows == 0:
             return None
         for b in range(self.nw):
-            nodes = np.concatenate([te_nodes[b][None], self.wake_nodes[b]], axis=0)
-            x1, x2, g = grid_segments(nodes, self.wake_gamma[b])
+            nodes = np.concatenate([te_nodes[b][None], st.wake_nodes[b]], axis=0)
+            x1, x2, g = grid_segments(nodes, st.wake_gamma[b])
             xs1.append(x1)
             xs2.append(x2)
             gs.append(g)
-            if self.has_converted:
-                last = self.wake_nodes[b, -1]
+            if st.has_converted:
+                last = st.wake_nodes[b, -1]
                 xs1.append(last[:-1])
                 xs2.append(last[1:])
-                gs.append(self.closing_gamma[b])
+                gs.append(st.closing_gamma[b])
         g = np.concatenate(gs)
         return (self._replicate(np.concatenate(xs1), -1), self._replicate(np.concatenate(xs2), -1),
                 np.tile(g, self._copies))
@@ -299,9 +318,6 @@ class Simulation:
         """Net circulation of the bound segments, in the order of _bound_geometry."""
         gamma = self._gamma_ext(gamma)
         return np.concatenate([grid_circulation(gamma[b]) for b in range(self.nb)])
-
-    def _bound_segments(self, geo, gamma):
-        return self._bound_geometry(geo) + (self._bound_circulation(gamma),)
 
     def _segment_velocity(self, targets, segs, out, target_core2=None):
         if segs is None:
@@ -317,24 +333,23 @@ class Simulation:
         segments_on_points(np.ascontiguousarray(targets), x1, x2, g, rc, self.core, self.n_vat, self.ground, out,
                            target_core2)
 
-    def _source_alpha(self) -> np.ndarray:
+    def _source_alpha(self, st: SolverState) -> np.ndarray:
         """Particle strengths as sources, faded over the last `wake_fade_revs` of wake age."""
         s = self.settings
         if s.max_wake_age_revs is None or self.omega <= 0:
-            return self.p_alpha
+            return st.p_alpha
         n_rev = self.steps_per_revolution
-        w = fade_weights(self.step_index - self.p_birth, s.max_wake_age_revs * n_rev, s.wake_fade_revs * n_rev)
-        return self.p_alpha if w is None else np.ascontiguousarray(self.p_alpha * w)
+        w = fade_weights(st.step_index - st.p_birth, s.max_wake_age_revs * n_rev, s.wake_fade_revs * n_rev)
+        return st.p_alpha if w is None else np.ascontiguousarray(st.p_alpha * w)
 
-    def _particle_velocity(self, targets, out):
-        if self._n_stored == 0 or targets.shape[0] == 0:
-            return
-        t = np.ascontiguousarray(targets.T)
-        u = np.zeros_like(t)
-        spos, salpha, ssig2 = self._particle_sources()
-        self._sum_particles(t, np.full(t.shape[1], -1.0), spos, salpha, ssig2, spos.shape[1], t.shape[1], u,
-                            np.zeros((9, 0)))
-        out += u.T
+    def _particle_sources(self, st: SolverState):
+        """Particle positions, (faded) strengths and cores squared as kernel sources, with
+        their images when there is a ground."""
+        pos, alpha = self._replicate(st.p_pos, 0), self._replicate(self._source_alpha(st), 0)
+        s2 = np.tile(st.p_sigma**2, self._copies)
+        if self.ground:
+            return with_images(pos, alpha, s2)
+        return pos, np.ascontiguousarray(alpha), s2
 
     def _sum_particles(self, tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out):
         """particles_on_targets, direct or by the tree as the settings choose (kernels/summation.py)."""
@@ -343,37 +358,55 @@ class Simulation:
                      precision=s.particle_precision, summation=s.particle_summation, order=s.tree_order,
                      theta=s.tree_theta)
 
+    def _particle_velocity(self, src: Sources, targets, out):
+        """Add the particles' velocity at targets (M, 3) to out."""
+        if src.particle_sigma2.shape[0] == 0 or targets.shape[0] == 0:
+            return
+        t = np.ascontiguousarray(targets.T)
+        u = np.zeros_like(t)
+        self._sum_particles(t, np.full(t.shape[1], -1.0), src.particle_pos, src.particle_alpha,
+                            src.particle_sigma2, src.particle_pos.shape[1], t.shape[1], u, np.zeros((9, 0)))
+        out += u.T
+
     def induced_velocity(self, points: np.ndarray, *, include_bound: bool = True) -> np.ndarray:
         """Velocity induced at points (M, 3) by the whole vortex system (and images)."""
         points = np.ascontiguousarray(points, dtype=float).reshape(-1, 3)
         out = np.zeros_like(points)
-        geo = self.blade_geometry()
-        te = geo["ring_nodes"][:, -1]
-        self._segment_velocity(points, self._wake_segments(te), out)
+        src = self.sources(self.state)
+        self._segment_velocity(points, src.wake_segments, out)
         if include_bound:
-            self._segment_velocity(points, self._bound_segments(geo, self.gamma), out)
-        self._particle_velocity(points, out)
+            self._segment_velocity(points, (src.bound_x1, src.bound_x2, self._bound_circulation(self.state.gamma)),
+                                   out)
+        self._particle_velocity(src, points, out)
         return out
 
-    # ------------------------------------------------------------------ step
+    # ------------------------------------------------------------------ controls
     def set_controls(self, collective_deg: float | None = None, climb_velocity_m_s: float | None = None,
                      freestream_m_s=None):
         """Change the collective, the hub's axial velocity and/or the uniform onset flow
         (ground frame; a vertical gust is (0, 0, w)) for the next step."""
+        changes = {}
         if collective_deg is not None:
             self._check_collective(collective_deg)
-            self.collective_deg = float(collective_deg)
+            changes["collective_deg"] = float(collective_deg)
         if climb_velocity_m_s is not None:
-            self.climb_velocity_m_s = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
+            changes["climb_velocity_m_s"] = _checks.finite("climb_velocity_m_s", climb_velocity_m_s)
         if freestream_m_s is not None:
-            self.freestream = self._checked_freestream(np.asarray(freestream_m_s, dtype=float), freestream_m_s)
+            changes["freestream"] = self._checked_freestream(np.asarray(freestream_m_s, dtype=float), freestream_m_s)
+        if changes:
+            self.state = self.state.replace(**changes)
+
+    def hold_collective(self):
+        """Make the current collective the previous step's too, so the next step sees no
+        pitch rate (a run that starts at a new collective)."""
+        self.state = self.state.replace(prev_collective_deg=self.state.collective_deg)
 
     def set_height(self, height_over_R: float):
         """Move the hub to a new height above the ground (ground runs only)."""
         if not self.ground:
             raise ValueError("set_height needs a simulation created with height_over_R")
         _checks.in_range("height_over_R", height_over_R, 0.0, 1000.0, lo_open=True)
-        self.hub_z = float(height_over_R) * self.R
+        self.state = self.state.replace(hub_z=float(height_over_R) * self.R)
 
     def translate(self, dz_m: float, *, with_wake: bool = True):
         """Move the hub up by dz_m (metres, may be negative).
@@ -385,39 +418,35 @@ class Simulation:
         correction of the hub's motion within a step); it is not checked against the ground.
         """
         dz = _checks.finite("dz_m", dz_m)
-        old_z = self.hub_z
-        self.hub_z = old_z + dz
-        if not with_wake:
-            return
-        try:
-            self._check_clearance()
-        except ValueError:
-            self.hub_z = old_z
-            raise
-        self.p_pos = np.ascontiguousarray(self.p_pos + np.array([[0.0], [0.0], [dz]]))
-        self.wake_nodes = self.wake_nodes + np.array([0.0, 0.0, dz])
+        st = self.state.replace(hub_z=self.state.hub_z + dz)
+        if with_wake:
+            self._check_clearance(st)
+            st = st.replace(p_pos=np.ascontiguousarray(st.p_pos + np.array([[0.0], [0.0], [dz]])),
+                            wake_nodes=st.wake_nodes + np.array([0.0, 0.0, dz]))
+        self.state = st
 
-    def _influence(self, geo):
-        key = (round(self.collective_deg, 12), round(self.hub_z, 12) if self.ground else None)
+    # ------------------------------------------------------------------ step
+    def _influence(self, st: SolverState):
+        key = (round(st.collective_deg, 12), round(st.hub_z, 12) if self.ground else None)
         if key != self._influence_key:
-            a = self._influence_matrix()
+            a = self._influence_matrix(st)
             try:
                 factors = lu_factor(np.ascontiguousarray(a))
             except ZeroDivisionError:
                 factors = None
             if factors is None or not np.all(np.isfinite(factors[0])):
-                raise SolverDivergenceError(self.step_index, "influence matrix is singular")
+                raise SolverDivergenceError(st.step_index, "influence matrix is singular")
             self._influence_key = key
             self._influence_lu = factors
         return self._influence_lu
 
-    def _influence_matrix(self) -> np.ndarray:
+    def _influence_matrix(self, st: SolverState) -> np.ndarray:
         """Normal velocity at every collocation point (rows) of unit circulation in every
         bound ring (columns), with the ground images; the hub ring folded into the root ring,
         and with blade symmetry blade 0's rows with the columns summed over the blades."""
         # The ground plane is normal to the shaft, so the matrix does not depend on the
         # azimuth; build it at azimuth 0 so that it is the same bits whenever it is built.
-        geo = self.blade_geometry(azimuth_rad=0.0)
+        geo = self._geometry(st, azimuth_rad=0.0)
         nb, nc, ns, nsw = self.nb, self.nc, self.ns, self.nsw
         pts = geo["collocation"].reshape(-1, 3)
         nrm = geo["normals"].reshape(-1, 3)
@@ -437,114 +466,142 @@ class Simulation:
         return a
 
     def step(self) -> Loads:
-        """Advance one time step; returns the loads at the current time."""
+        """Advance `state` one time step; returns the loads at the time it had."""
+        self.state, loads = self.advance(self.state)
+        return loads
+
+    def advance(self, st: SolverState) -> tuple[SolverState, Loads]:
+        """One time step as a function: (the state a step later, the loads at st's time).
+        st is not changed; the configuration's caches (lattice, factored influence matrix)
+        may be filled."""
         s = self.settings
-        n = self.step_index
+        n = st.step_index
         clock = self.clock
         clock.start()
-        geo = self.blade_geometry()
+        geo = self._geometry(st)
         nw = self.nw  # blades whose velocities are computed: all, or blade 0 with symmetry
         te = geo["ring_nodes"][:nw, -1]  # (nw, ns+1, 3)
         col = geo["collocation"][:nw].reshape(-1, 3)
         nrm = geo["normals"][:nw].reshape(-1, 3)
+        src = self.sources(st, geo)
 
         # Everything but the bound rings is known before the solve, and the particles do not
         # move until the convection: their and the wake filaments' velocity at every target
         # (collocation points, bound-segment midpoints, wake nodes, particles) comes from one
         # kernel call each; the bound rings' follows the solve.
-        wake_segs = self._wake_segments(te)
-        x1b, x2b = self._bound_geometry(geo)
+        x1b, x2b = src.bound_x1, src.bound_x2
         n_mid = x1b.shape[0] * nw // self.nb
         mid = 0.5 * (x1b[:n_mid] + x2b[:n_mid])
-        nodes = np.concatenate([te.reshape(-1, 3), self.wake_nodes.reshape(-1, 3)])
+        nodes = np.concatenate([te.reshape(-1, 3), st.wake_nodes.reshape(-1, 3)])
         parts = [col, mid, nodes]
-        with_particles = s.free_wake and self._n_stored > 0
+        n_part = st.n_particles
+        with_particles = s.free_wake and n_part > 0
         if with_particles:
-            parts.append(self.p_pos.T)
+            parts.append(st.p_pos.T)
         targets = np.ascontiguousarray(np.concatenate(parts))
         n_col, n_nodes = col.shape[0], nodes.shape[0]
         n_plain = n_col + n_mid + n_nodes
         # particles see the filaments through half their core squared (the mixing rule)
         tcore2 = np.zeros(targets.shape[0])
         if with_particles:
-            tcore2[n_plain:] = 0.5 * self.p_sigma**2
+            tcore2[n_plain:] = 0.5 * st.p_sigma**2
         u = np.zeros_like(targets)
         clock.mark("geometry and targets")
-        self._segment_velocity(targets, wake_segs, u, tcore2)
+        self._segment_velocity(targets, src.wake_segments, u, tcore2)
         clock.mark("wake filaments on targets")
         grad = None
         if with_particles:
             # one pass of the particles over every target: velocity everywhere, and at the
             # particles the velocity gradient of particles and wake filaments (stretching)
-            s2 = self.p_sigma**2
-            spos, salpha, ssig2 = self._particle_sources()
+            spos, salpha, ssig2 = src.particle_pos, src.particle_alpha, src.particle_sigma2
             n_vel = spos.shape[1]
-            if s.stretching != "none" and wake_segs is not None:
-                fpos, falpha, fs2 = self._filament_particles(wake_segs)
+            if s.stretching != "none" and src.wake_segments is not None:
+                fpos, falpha, fs2 = self._filament_particles(src.wake_segments)
                 spos = np.ascontiguousarray(np.concatenate([spos, fpos], axis=1))
                 salpha = np.ascontiguousarray(np.concatenate([salpha, falpha], axis=1))
                 ssig2 = np.concatenate([ssig2, fs2])
-            tsig2 = np.concatenate([np.full(n_plain, -1.0), s2])
+            tsig2 = np.concatenate([np.full(n_plain, -1.0), st.p_sigma**2])
             up = np.zeros((3, targets.shape[0]))
-            grad = np.zeros((9, self._n_stored))
+            grad = np.zeros((9, n_part))
             self._sum_particles(np.ascontiguousarray(targets.T), tsig2, spos, salpha, ssig2, n_vel, n_plain, up,
                                 grad)
             u += up.T
         else:
-            self._particle_velocity(targets[:n_plain], u[:n_plain])
+            self._particle_velocity(src, targets[:n_plain], u[:n_plain])
         clock.mark("particles on targets (velocity, gradient)")
 
         # --- 2. solve
-        rel = u[:n_col] + self.freestream - self._blade_velocity(col)
+        rel = u[:n_col] + st.freestream - self.blade_velocity(st, col)
         rhs = -np.einsum("ij,ij->i", rel, nrm)
-        lu, piv = self._influence(geo)
+        lu, piv = self._influence(st)
         gamma = lu_solve(lu, piv, np.ascontiguousarray(rhs)).reshape(nw, self.nc, self.ns)
         if not np.all(np.isfinite(gamma)):
             raise SolverDivergenceError(n, "bound circulation is not finite")
         if self.symmetric:
             gamma = np.tile(gamma, (self.nb, 1, 1))
-        self.gamma_prev = self.gamma if n > 0 else np.zeros_like(gamma)
-        self.gamma = gamma
+        solved = st.replace(gamma=gamma, gamma_prev=st.gamma if n > 0 else np.zeros_like(gamma))
         clock.mark("influence matrix and solve")
-        bound = (x1b, x2b, self._bound_circulation(self.gamma))
+        bound = (x1b, x2b, self._bound_circulation(gamma))
         self._segment_velocity(targets[n_col:], bound, u[n_col:], tcore2[n_col:])
         clock.mark("bound filaments on targets")
 
         # --- 3. loads
-        loads = blade_loads(self, geo, bound, u[n_col:n_col + n_mid])
+        loads = blade_loads(self, solved, geo, bound, u[n_col:n_col + n_mid])
         clock.mark("loads")
 
         # --- 4. convection and stretching
         if grad is not None and s.stretching != "none":
             # the bound filaments' share of the stretching gradient, now that they are known
             fpos, falpha, fs2 = self._filament_particles(bound)
-            particles_on_targets(self.p_pos, self.p_sigma**2, fpos, falpha, fs2, 0, 0, np.zeros((3, self._n_stored)),
-                                 grad, s.particle_precision)
+            particles_on_targets(st.p_pos, st.p_sigma**2, fpos, falpha, fs2, 0, 0, np.zeros((3, n_part)), grad,
+                                 s.particle_precision)
         clock.mark("filaments in the stretching gradient")
-        self._convect(nodes, u[n_col + n_mid:n_plain], u[n_plain:], grad)
+        vn, vp = wake_velocity(u[n_col + n_mid:n_plain], u[n_plain:], st.freestream, free_wake=s.free_wake,
+                               hold_axis=self._hub_on_axis(st), node_rows_shape=(nw, -1, self.nsw + 1),
+                               particle_span=st.p_span)
+        v_ref = max(self.omega * self.R, float(np.linalg.norm(st.freestream)), 1e-12)
+        speed = checked_speed(vn, vp, v_ref, s.max_speed_over_tip, n)
+        new_nodes, p_pos = euler_move(nodes, vn, st.p_pos, vp, self.dt, n)
+        p_alpha = st.p_alpha
+        if grad is not None:
+            # The gradient holds each particle's own term, a rotation about its strength
+            # that adds nothing to the rate but damps the Cayley increment across it;
+            # without it the 8 deg default run diverged at step 712 (docs/wake.md).
+            p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching, relaxation_per_step(s.relaxation, self.dt, self.omega), n)
         clock.mark("convection, stretching, relaxation")
 
-        # --- 5. shed, convert, prune, advance
-        self._shed_and_convert(n)
+        # --- 5. shed, convert, merge, prune, advance
+        n_te = nw * (self.nsw + 1)
+        rows, born = shed_and_convert(
+            BufferRows(new_nodes[n_te:].reshape(nw, -1, self.nsw + 1, 3), st.wake_gamma, st.wake_birth,
+                       st.closing_gamma, st.last_converted_gamma, st.has_converted),
+            new_nodes[:n_te].reshape(nw, self.nsw + 1, 3), self._gamma_ext(gamma)[:nw, -1], n, self.buffer_rows,
+            s.particle_overlap, s.max_particles_per_ring, self.n_hub)
+        p = st.particles._replace(pos=p_pos, alpha=p_alpha)
+        if born:
+            p = p.append(born)
+        n_merged = st.n_merged
+        if s.merge_age_revs is not None and self.omega > 0 and p.sigma.shape[0]:
+            *merged, removed = merge_groups(n + 1, self.steps_per_revolution, s.merge_age_revs, s.merge_steps,
+                                            p.pos, p.alpha, p.sigma, p.birth, p.blade, p.span, p.merged)
+            pos, alpha, sigma, birth, blade, span, was_merged = merged
+            p = ParticleArrays(pos, alpha, sigma, blade, span, birth, was_merged)
+            n_merged += removed * self._copies
         clock.mark("shedding and conversion to particles")
-        self._prune()
+        n_pruned, n_ground = st.n_pruned, st.n_ground_removed
+        if p.sigma.shape[0]:
+            p, dropped, below = self._prune(p, n, st.hub_z)
+            n_pruned += dropped * self._copies
+            n_ground += below * self._copies
         clock.mark("pruning")
         clock.steps += 1
-        self.step_index += 1
-        self.time_s += self.dt
-        self.azimuth_rad += self.omega * self.dt
-        self.hub_z += self.climb_velocity_m_s * self.dt
-        self.prev_collective_deg = self.collective_deg
-        return loads
-
-    def _particle_sources(self):
-        """Particle positions, (faded) strengths and cores squared as kernel sources, with
-        their images when there is a ground."""
-        pos, alpha = self._replicate(self.p_pos, 0), self._replicate(self._source_alpha(), 0)
-        s2 = np.tile(self.p_sigma**2, self._copies)
-        if self.ground:
-            return with_images(pos, alpha, s2)
-        return pos, np.ascontiguousarray(alpha), s2
+        new = solved.with_particles(
+            p, step_index=n + 1, time_s=st.time_s + self.dt, azimuth_rad=st.azimuth_rad + self.omega * self.dt,
+            hub_z=st.hub_z + st.climb_velocity_m_s * self.dt, prev_collective_deg=st.collective_deg,
+            wake_nodes=rows.nodes, wake_gamma=rows.gamma, wake_birth=rows.birth, closing_gamma=rows.closing_gamma,
+            last_converted_gamma=rows.last_converted_gamma, has_converted=rows.has_converted, n_pruned=n_pruned,
+            n_ground_removed=n_ground, n_merged=n_merged, max_speed_over_tip=max(st.max_speed_over_tip, speed))
+        return new, loads
 
     def _filament_particles(self, segs):
         """Filament segments as particles (one per segment, at its midpoint, strength G l,
@@ -560,141 +617,33 @@ class Simulation:
             return with_images(fpos, falpha, fs2)
         return fpos, falpha, fs2
 
-    def _convect(self, nodes, u_nodes, u_particles, grad):
-        """Move wake nodes and particles, stretch and relax the particles.
-
-        u_nodes, u_particles: velocity induced by the whole vortex system at the wake nodes
-        and the particles; grad: (9, N) velocity gradient at the particles, or None.
-        """
-        s = self.settings
-        nb, ns = self.nw, self.nsw
-        nrows = self.wake_nodes.shape[1]
-        npart = self._n_stored
-        if not s.free_wake:
-            vn = np.broadcast_to(self.freestream, nodes.shape)
-            vp = np.broadcast_to(self.freestream[:, None], (3, npart))
-            grad = None
-        else:
-            vn = u_nodes + self.freestream
-            vp = u_particles.T + self.freestream[:, None]
-            if self._hub_on_axis():
-                # In axial flow of two or more blades the velocity on the shaft axis has no
-                # lateral part (N-fold symmetry), so the hub vortex stays on the axis. Left
-                # to round-off, the blades' coincident hub elements orbit one another inside
-                # their cores at a rate ~ G / sigma^2 far above 1/dt, which explicit Euler
-                # amplifies by sqrt(1 + (rate dt)^2) per step (x35 at the defaults).
-                vn = vn.reshape(nb, -1, ns + 1, 3)
-                vn[:, :, 0, :2] = 0.0
-                vn = vn.reshape(-1, 3)
-                vp[:2, self.p_span < 0] = 0.0
-        vmax = 0.0
-        if nodes.shape[0]:
-            vmax = float(np.max(np.linalg.norm(vn, axis=1)))
-        if npart:
-            vmax = max(vmax, float(np.max(np.linalg.norm(vp, axis=0))))
-        vref = max(self.omega * self.R, float(np.linalg.norm(self.freestream)), 1e-12)
-        self.max_speed_over_tip = max(self.max_speed_over_tip, vmax / vref)
-        if not math.isfinite(vmax) or vmax > s.max_speed_over_tip * vref:
-            raise SolverDivergenceError(self.step_index, "wake velocity",
-                                        f"max |u| = {vmax:.4g} m/s, limit {s.max_speed_over_tip} x {vref:.4g} m/s")
-        new_nodes = nodes + self.dt * vn
-        self._te_convected = new_nodes[: nb * (ns + 1)].reshape(nb, ns + 1, 3)
-        self.wake_nodes = new_nodes[nb * (ns + 1):].reshape(nb, nrows, ns + 1, 3)
-        if npart:
-            self.p_pos = np.ascontiguousarray(self.p_pos + self.dt * vp)
-            if not np.all(np.isfinite(self.p_pos)):
-                raise SolverDivergenceError(self.step_index, "particle state is not finite")
-            if grad is not None:
-                # The gradient holds each particle's own term, a rotation about its strength
-                # that adds nothing to the rate but damps the Cayley increment across it;
-                # without it the 8 deg default run diverged at step 712 (docs/wake.md).
-                self.p_alpha = stretch_and_relax(self.p_alpha, grad, self.dt, s.stretching,
-                                                 relaxation_per_step(s.relaxation, self.dt, self.omega),
-                                                 self.step_index)
-
-    def _hub_on_axis(self) -> bool:
+    def _hub_on_axis(self, st: SolverState) -> bool:
         """Whether the hub strip's inner edge (the shaft axis) is held on the axis: a hub
         root-vortex model, two or more blades, and no onset flow across the shaft."""
-        return bool(self.n_hub and self.nb > 1 and self.omega > 0.0 and self.freestream[0] == 0.0
-                    and self.freestream[1] == 0.0)
+        return bool(self.n_hub and self.nb > 1 and self.omega > 0.0 and st.freestream[0] == 0.0
+                    and st.freestream[1] == 0.0)
 
-    def _shed_and_convert(self, n):
+    def _prune(self, p: ParticleArrays, step_index: int, hub_z: float):
+        """prune() with the settings' rules, at step step_index with the hub at hub_z."""
         s = self.settings
-        self.wake_nodes = np.concatenate([self._te_convected[:, None], self.wake_nodes], axis=1)
-        self.wake_gamma = np.concatenate([self._gamma_ext(self.gamma)[:self.nw, -1][:, None], self.wake_gamma],
-                                         axis=1)
-        self.wake_birth = np.concatenate([[n], self.wake_birth])
-        while self.wake_gamma.shape[1] > self.buffer_rows:
-            k = self.wake_gamma.shape[1] - 1
-            birth = int(self.wake_birth[k])
-            pos, alpha, sigma, blade, span, born = [], [], [], [], [], []
-            for b in range(self.nw):
-                up = self.wake_nodes[b, k - 1]
-                down = self.wake_nodes[b, k]
-                g = self.wake_gamma[b, k]
-                g_down = self.last_converted_gamma[b] if self.has_converted else None
-                g_up = self.wake_gamma[b, k - 1]
-                p, a, sg, strip, frac, closing = convert_row(up, down, g, g_down, g_up, s.particle_overlap,
-                                                             s.max_particles_per_ring)
-                self.closing_gamma[b] = closing
-                self.last_converted_gamma[b] = g
-                pos.append(p.T)
-                alpha.append(a.T)
-                sigma.append(sg)
-                blade.append(np.full(sg.shape[0], b, dtype=np.int32))
-                # span tags: 0 .. n_spanwise-1 from root to tip; the hub strip is -1
-                span.append((strip - self.n_hub).astype(np.int32))
-                # the ring's upstream edge left the trailing edge one step after its downstream edge
-                born.append(birth + 1.0 - frac)
-            self.has_converted = True
-            self.wake_nodes = self.wake_nodes[:, :k]
-            self.wake_gamma = self.wake_gamma[:, :k]
-            self.wake_birth = self.wake_birth[:k]
-            self.p_pos = np.ascontiguousarray(np.concatenate([self.p_pos] + pos, axis=1))
-            self.p_alpha = np.ascontiguousarray(np.concatenate([self.p_alpha] + alpha, axis=1))
-            self.p_sigma = np.concatenate([self.p_sigma] + sigma)
-            self.p_blade = np.concatenate([self.p_blade] + blade)
-            self.p_span = np.concatenate([self.p_span] + span)
-            self.p_birth = np.concatenate([self.p_birth] + born)
-            self.p_merged = np.concatenate([self.p_merged, np.zeros(sum(x.shape[0] for x in sigma), dtype=bool)])
-        if s.merge_age_revs is not None and self.omega > 0 and self._n_stored:
-            (self.p_pos, self.p_alpha, self.p_sigma, self.p_birth, self.p_blade, self.p_span, self.p_merged,
-             removed) = merge_groups(self.step_index + 1, self.steps_per_revolution, s.merge_age_revs, s.merge_steps,
-                                     self.p_pos, self.p_alpha, self.p_sigma, self.p_birth, self.p_blade, self.p_span,
-                                     self.p_merged)
-            self.n_merged += removed * self._copies
-
-    def _prune(self):
-        s = self.settings
-        if self._n_stored == 0:
-            return
         rotor = self.omega > 0  # a rotor's bounding box is about the shaft; a wing's wake leaves along the stream
-        keep, below = prune_mask(
-            self.p_pos, self.p_sigma, self.step_index - self.p_birth,
-            max_age_steps=(s.max_wake_age_revs * self.steps_per_revolution
-                           if s.max_wake_age_revs is not None and rotor else None),
-            max_radius=s.prune_radius_over_R * self.R if rotor else None, hub_z=self.hub_z,
-            max_distance=s.prune_distance_over_R * self.R if rotor else None, ground=self.ground,
-            ground_fraction=s.ground_removal_core_fraction)
-        self.n_ground_removed += int(np.count_nonzero(below)) * self._copies
-        dropped = int(np.count_nonzero(~keep))
-        if dropped:
-            self.n_pruned += dropped * self._copies
-            for name in ("p_sigma", "p_blade", "p_span", "p_birth", "p_merged"):
-                setattr(self, name, getattr(self, name)[keep])
-            self.p_pos = np.ascontiguousarray(self.p_pos[:, keep])
-            self.p_alpha = np.ascontiguousarray(self.p_alpha[:, keep])
+        return prune(p, step_index - p.birth,
+                     max_age_steps=(s.max_wake_age_revs * self.steps_per_revolution
+                                    if s.max_wake_age_revs is not None and rotor else None),
+                     max_radius=s.prune_radius_over_R * self.R if rotor else None, hub_z=hub_z,
+                     max_distance=s.prune_distance_over_R * self.R if rotor else None, ground=self.ground,
+                     ground_fraction=s.ground_removal_core_fraction)
 
     # ------------------------------------------------------------------ state
     def snapshot(self) -> SolverState:
         """A deep copy of the whole solver state (solver/state.py: plain numpy arrays and numbers)."""
-        return SolverState.of(self)
+        return self.state.copy()
 
     def restore(self, state: SolverState):
         """Return to a state taken by snapshot(); the trajectory then repeats exactly."""
         if not isinstance(state, SolverState):
             raise ValueError(f"state must be a SolverState from snapshot(), got {type(state).__name__}")
-        state.apply_to(self)
+        self.state = state.copy()
         self._influence_key = None
 
     def __getstate__(self):
@@ -717,3 +666,13 @@ class Simulation:
         """
         return run_simulation(self, revolutions, ramp_revolutions=ramp_revolutions, progress=progress,
                               callback=callback, thrust_coefficient=thrust_coefficient)
+
+
+def _state_field(name: str) -> property:
+    return property(lambda self: getattr(self.state, name),
+                    doc=f"sim.state.{name} (read only: the state changes by step(), restore() and the set_ methods)")
+
+
+for _name in SolverState.names():
+    setattr(Simulation, _name, _state_field(_name))
+del _name

@@ -89,3 +89,12 @@ def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_inde
     if not np.all(np.isfinite(alpha)):
         raise SolverDivergenceError(step_index, "particle state is not finite")
     return alpha
+
+
+def prune(particles, age_steps, **rules):
+    """(the particles that stay, the number removed, the number of those removed at the
+    ground): prune_mask(particles.pos, particles.sigma, age_steps, **rules) applied to a
+    ParticleArrays."""
+    keep, below = prune_mask(particles.pos, particles.sigma, age_steps, **rules)
+    dropped = int(np.count_nonzero(~keep))
+    return (particles.select(keep) if dropped else particles), dropped, int(np.count_nonzero(below))

@@ -22,6 +22,8 @@ ring, the two spacings between neighbouring particles (physics.md sec. 3).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 
@@ -134,3 +136,56 @@ def convert_row(up: np.ndarray, down: np.ndarray, gamma: np.ndarray, gamma_down,
     alpha[first] += a_up
     alpha[first + n_sub - 1] += a_down
     return pos, alpha, sigma_ring[strip], strip, frac, closing
+
+
+class BufferRows(NamedTuple):
+    """The ring buffer of the stored blades: nodes, ring circulations, the step each row
+    was shed, and the closing filaments left on the oldest row's upstream edge by the last
+    conversion.
+
+    nodes: (nw, rows, strips + 1, 3), row 0 the newest (its upstream edge is the trailing
+    edge, which is not stored); gamma: (nw, rows, strips); birth: (rows,); closing_gamma, last_converted_gamma: (nw, strips);
+    has_converted: whether a row has been converted (the closing filaments exist)."""
+
+    nodes: np.ndarray
+    gamma: np.ndarray
+    birth: np.ndarray
+    closing_gamma: np.ndarray
+    last_converted_gamma: np.ndarray
+    has_converted: bool
+
+
+def shed_and_convert(rows: BufferRows, te_nodes: np.ndarray, te_gamma: np.ndarray, step: int, buffer_rows: int,
+                     overlap: float, max_particles_per_ring: int, n_hub: int):
+    """Shed a row and convert the rows older than the buffer into particles.
+
+    te_nodes: (nw, strips + 1, 3) the trailing-edge nodes after convection (the new row's
+    downstream edge); te_gamma: (nw, strips) the trailing-edge rings' circulations, which
+    the new row carries; step: the step at which it is shed. Returns the new BufferRows and
+    a list of ParticleArrays-like tuples (pos, alpha, sigma, blade, span, birth, merged),
+    one per converted row and blade, in that order. Nothing is written in place."""
+    from ..solver.state import ParticleArrays
+
+    nodes = np.concatenate([te_nodes[:, None], rows.nodes], axis=1)
+    gamma = np.concatenate([te_gamma[:, None], rows.gamma], axis=1)
+    birth = np.concatenate([[step], rows.birth])
+    closing = rows.closing_gamma.copy()
+    last = rows.last_converted_gamma.copy()
+    has_converted = rows.has_converted
+    new = []
+    while gamma.shape[1] > buffer_rows:
+        k = gamma.shape[1] - 1
+        born_step = int(birth[k])
+        for b in range(nodes.shape[0]):
+            p, a, sg, strip, frac, closing[b] = convert_row(
+                nodes[b, k - 1], nodes[b, k], gamma[b, k], last[b] if has_converted else None, gamma[b, k - 1],
+                overlap, max_particles_per_ring)
+            last[b] = gamma[b, k]
+            # span tags: 0 .. n_spanwise-1 from root to tip; the hub strip is -1; the ring's
+            # upstream edge left the trailing edge one step after its downstream edge
+            new.append(ParticleArrays(p.T, a.T, sg, np.full(sg.shape[0], b, dtype=np.int32),
+                                      (strip - n_hub).astype(np.int32), born_step + 1.0 - frac,
+                                      np.zeros(sg.shape[0], dtype=bool)))
+        has_converted = True
+        nodes, gamma, birth = nodes[:, :k], gamma[:, :k], birth[:k]
+    return BufferRows(nodes, gamma, birth, closing, last, has_converted), new

@@ -167,7 +167,7 @@ def test_forced_divergence_ends_the_episode_with_a_finite_observation(fidelity):
     if fidelity == "bemt":
         env.sim.inflow.v = float("nan")  # a broken inflow state: the twin must refuse it
     else:
-        env.sim.p_alpha *= 1e7  # an absurd wake: the solver must refuse it
+        env.sim.restore(env.sim.state.replace(p_alpha=env.sim.p_alpha * 1e7))  # an absurd wake: the solver must refuse it
     for _ in range(3):
         obs, reward, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))
         if terminated:

@@ -36,7 +36,9 @@ def test_non_finite_state_raises_divergence_error_naming_the_step():
     sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP)
     for _ in range(5):
         sim.step()
-    sim.p_alpha[0, 0] = np.nan
+    alpha = sim.p_alpha.copy()
+    alpha[0, 0] = np.nan
+    sim.restore(sim.state.replace(p_alpha=alpha))
     with pytest.raises(SolverDivergenceError, match="step 5") as info:
         sim.step()
     assert info.value.step == 5
@@ -47,7 +49,7 @@ def test_runaway_wake_velocity_raises_divergence_error():
     for _ in range(4):
         sim.step()
     assert sim.n_particles > 0
-    sim.p_alpha *= 1e6  # an absurd wake, far beyond any tip speed
+    sim.restore(sim.state.replace(p_alpha=sim.p_alpha * 1e6))  # an absurd wake, far beyond any tip speed
     with pytest.raises(SolverDivergenceError, match="wake velocity"):
         for _ in range(3):
             sim.step()
@@ -83,12 +85,23 @@ def test_translate_moves_hub_and_wake_rigidly_and_refuses_the_ground():
     np.testing.assert_allclose(sim.p_pos[2], before.p_pos[2] + 0.25)
 
 
-def test_the_snapshot_holds_everything_a_step_changes():
-    """Every attribute that step() changes is a field of SolverState, or a cache that
-    restore() invalidates or the next step rebuilds."""
+def _states_equal(a, b) -> bool:
+    """Whether two SolverStates hold the same bits in every field."""
     from rotor_gym.solver.state import SolverState
 
-    caches = {"_lattice_cache", "_influence_key", "_influence_lu", "_te_convected", "clock"}
+    for k in SolverState.names():
+        x, y = getattr(a, k), getattr(b, k)
+        if isinstance(x, np.ndarray):
+            if not (x.shape == y.shape and x.dtype == y.dtype and np.array_equal(x, y)):
+                return False
+        elif not _equal(x, y):
+            return False
+    return True
+
+
+def test_the_step_changes_the_state_and_nothing_else():
+    """step() replaces sim.state and fills caches; every other attribute is configuration."""
+    caches = {"_lattice_cache", "_influence_key", "_influence_lu", "clock"}
     sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP, height_over_R=1.5)
     for _ in range(14):
         sim.step()
@@ -102,10 +115,33 @@ def test_the_snapshot_holds_everything_a_step_changes():
                 and np.array_equal(v, old)) or (not isinstance(v, np.ndarray) and _equal(v, old))
         if not same:
             changed.add(k)
-    assert changed - caches <= set(SolverState.names())
-    assert "p_pos" in changed and "gamma" in changed
+    assert changed - caches == {"state"}
+    assert not np.array_equal(sim.p_pos, before["state"].p_pos)
     with pytest.raises(ValueError, match="SolverState"):
         sim.restore({"p_pos": sim.p_pos})
+
+
+def test_advance_is_a_function_of_the_state():
+    """advance(state) leaves its argument as it was, and the same state gives the same
+    next state and loads to the last bit, in ground effect with particles and merging."""
+    from dataclasses import FrozenInstanceError
+
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP.with_(merge_age_revs=0.5, max_wake_age_revs=1.5),
+                     height_over_R=1.0)
+    for _ in range(30):
+        sim.step()
+    assert sim.n_particles > 0 and sim.n_merged > 0
+    st = sim.state
+    kept = st.copy()
+    first, loads1 = sim.advance(st)
+    assert _states_equal(st, kept)  # nothing written into the argument
+    second, loads2 = sim.advance(st)
+    assert _states_equal(first, second) and loads1.CT == loads2.CT and loads1.torque_nm == loads2.torque_nm
+    assert first.step_index == st.step_index + 1 and not _states_equal(first, st)
+    with pytest.raises(FrozenInstanceError):
+        st.hub_z = 0.0
+    with pytest.raises(AttributeError):
+        sim.hub_z = 0.0  # the state's fields read as attributes, and are not written that way
 
 
 def _equal(a, b):

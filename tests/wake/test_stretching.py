@@ -1,5 +1,5 @@
 """The stretching and relaxation step the solver runs (wake/dynamics.stretch_and_relax with
-the kernel's gradient, as Simulation._convect calls it)."""
+the kernel's gradient, as Simulation.advance calls it)."""
 
 import numpy as np
 import pytest

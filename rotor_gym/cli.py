@@ -10,6 +10,7 @@ from . import __version__
 from .fidelity import FIDELITIES as FIDELITY_NAMES
 from .errors import SolverDivergenceError
 from .kernels.particles import PRECISIONS
+from .wake.convection import INTEGRATORS
 
 EXIT_BAD_INPUT = 2  # a ValueError: the message names the field, its value and the allowed range
 EXIT_DIVERGED = 3  # the solver diverged (SolverDivergenceError); --json still prints the history
@@ -22,9 +23,12 @@ def _settings_from_args(args):
         from .fidelity import FIDELITIES
 
         settings = FIDELITIES[args.fidelity].with_(profile_drag_cd0=args.cd0)
+        if getattr(args, "integrator", None):
+            settings = settings.with_(integrator=args.integrator)
         return settings.with_(particle_precision=args.precision) if args.precision else settings
     kw = {"dpsi_deg": args.dpsi, "n_spanwise": args.n_spanwise, "n_chordwise": args.n_chordwise,
-          "profile_drag_cd0": args.cd0, "particle_precision": args.precision or "float64"}
+          "profile_drag_cd0": args.cd0, "particle_precision": args.precision or "float64",
+          "integrator": getattr(args, "integrator", None) or "euler"}
     return SolverSettings(**kw)
 
 
@@ -270,6 +274,8 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--cd0", type=float, default=0.0, help="uniform profile-drag coefficient (0: inviscid)")
     h.add_argument("--precision", choices=PRECISIONS, default=None,
                    help="particle-kernel arithmetic (default: float64, or the preset's with --fidelity)")
+    h.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None,
+                   help="time integrator of the wake's positions (default: euler, or the preset's)")
     h.add_argument("--ramp-revolutions", type=float, default=1.0, help="start-up collective ramp, revolutions")
     h.add_argument("--height", type=float, default=None, metavar="Z_OVER_R",
                    help="hub height over the ground in rotor radii (omit: out of ground effect)")

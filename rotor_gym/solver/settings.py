@@ -11,6 +11,7 @@ from ..kernels.particles import PRECISIONS
 from ..kernels.segments import CORE_MODELS
 from ..kernels.summation import SUMMATIONS
 from ..kernels.tree import DEFAULT_ORDER, DEFAULT_THETA, MAX_ORDER
+from ..wake.convection import INTEGRATORS
 
 COLLECTIVE_LIMIT_DEG = 30.0  # |collective| allowed anywhere in the solver
 STRETCHING = ("transposed", "classic", "none")
@@ -46,6 +47,12 @@ class SolverSettings:
         profile that fits measured rotor tip vortices (Bhagwat & Leishman 2002) and is
         algebraic, so the filament loops vectorise; 'lamb-oseen' (an exponential, about
         3x slower per interaction here) and 'scully' (n = 1) are the alternatives.
+    integrator = 'euler'
+        Time integrator of the wake's positions (buffer nodes and particles): explicit Euler,
+        or Adams-Bashforth of order 2 ('ab2') or 3 ('ab3'), each node and particle keeping
+        the velocities of its last steps; a new one starts with Euler and climbs to the
+        order its history allows (tests/wake/test_integrators.py shows the orders). The
+        strengths keep the stretching step below.
     stretching = 'transposed'
         The explicit rate conserves total particle strength exactly (physics.md sec. 3);
         the step is the Cayley map of the frozen gradient, which keeps a rotation a
@@ -113,6 +120,7 @@ class SolverSettings:
     max_particles_per_ring: int = 4
     ring_core_fraction: float = 0.1
     ring_core_model: str = "vatistas"
+    integrator: str = "euler"
     stretching: str = "transposed"
     relaxation: float = 0.3
     free_wake: bool = True
@@ -144,6 +152,7 @@ class SolverSettings:
         _checks.integer("max_particles_per_ring", self.max_particles_per_ring, 1, 64)
         _checks.in_range("ring_core_fraction", self.ring_core_fraction, 1e-6, 1.0)
         _checks.choice("ring_core_model", self.ring_core_model, CORE_MODELS)
+        _checks.choice("integrator", self.integrator, INTEGRATORS)
         _checks.choice("stretching", self.stretching, STRETCHING)
         _checks.in_range("relaxation", self.relaxation, 0.0, 1.0)
         _checks.choice("root_vortex", self.root_vortex, ROOT_VORTEX)

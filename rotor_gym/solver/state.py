@@ -24,7 +24,9 @@ import numpy as np
 class ParticleArrays(NamedTuple):
     """The wake's particles, stored blade(s) only: positions and strengths (3, N), cores,
     blade and span-strip tags (-1: hub strip), the fractional step at which the vorticity
-    left the blade, and whether each is the result of merging old particles."""
+    left the blade, whether each is the result of merging old particles, and for the
+    multistep integrators the velocities of the h previous steps (h, 3, N), newest first,
+    and how many of them each particle has (N,)."""
 
     pos: np.ndarray
     alpha: np.ndarray
@@ -33,16 +35,24 @@ class ParticleArrays(NamedTuple):
     span: np.ndarray
     birth: np.ndarray
     merged: np.ndarray
+    u_history: np.ndarray
+    history_steps: np.ndarray
 
     @classmethod
-    def empty(cls) -> "ParticleArrays":
-        return cls(np.zeros((3, 0)), np.zeros((3, 0)), np.zeros(0), np.zeros(0, dtype=np.int32),
-                   np.zeros(0, dtype=np.int32), np.zeros(0), np.zeros(0, dtype=bool))
+    def born(cls, pos, alpha, sigma, blade, span, birth, history_length: int) -> "ParticleArrays":
+        """New particles: not merged, no velocity history yet."""
+        n = sigma.shape[0]
+        return cls(pos, alpha, sigma, blade, span, birth, np.zeros(n, dtype=bool),
+                   np.zeros((history_length, 3, n)), np.zeros(n, dtype=np.int32))
+
+    @classmethod
+    def empty(cls, history_length: int = 0) -> "ParticleArrays":
+        return cls.born(np.zeros((3, 0)), np.zeros((3, 0)), np.zeros(0), np.zeros(0, dtype=np.int32),
+                        np.zeros(0, dtype=np.int32), np.zeros(0), history_length)
 
     def select(self, keep: np.ndarray) -> "ParticleArrays":
         """The particles where keep (a boolean mask) is True, in their order."""
-        return ParticleArrays(np.ascontiguousarray(self.pos[:, keep]), np.ascontiguousarray(self.alpha[:, keep]),
-                              *(a[keep] for a in self[2:]))
+        return ParticleArrays(*(np.ascontiguousarray(a[..., keep]) for a in self))
 
     def append(self, others) -> "ParticleArrays":
         """These particles followed by those of each ParticleArrays in `others`."""
@@ -79,6 +89,9 @@ class SolverState:
     p_span: np.ndarray  # (N,) span-strip tags (-1: hub strip)
     p_birth: np.ndarray  # (N,) fractional step at which the vorticity left the blade
     p_merged: np.ndarray  # (N,) the result of merging old particles
+    p_u_history: np.ndarray  # (h, 3, N) velocities of the h previous steps (multistep integrators)
+    p_history_steps: np.ndarray  # (N,) how many of them each particle has
+    wake_node_history: np.ndarray  # (h, n_blades, rows, strips + 1, 3) the same for the buffer nodes
     n_pruned: int
     n_ground_removed: int
     n_merged: int

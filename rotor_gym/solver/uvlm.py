@@ -32,9 +32,10 @@ from ..kernels.linalg import lu_factor, lu_solve
 from ..kernels.particles import particles_on_targets, with_images
 from ..kernels.summation import particle_sum
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
-from ..wake.convection import checked_speed, euler_move, wake_velocity
+from ..wake.convection import (INTEGRATORS, adams_bashforth_velocity, checked_speed, displaced, pushed_history,
+                               wake_velocity)
 from ..wake.dynamics import fade_weights, prune, relaxation_per_step, stretch_and_relax
-from ..wake.merge import merge_groups
+from ..wake.merge import merge_particles
 from ..wake.rings import BufferRows, grid_circulation, grid_geometry, grid_segments, ring_corners, shed_and_convert
 from .loads import Loads, blade_loads
 from .profile import PhaseClock
@@ -124,6 +125,8 @@ class Simulation:
         self.buffer_rows = s.resolved_buffer_rows()
         self.core = core_code(s.ring_core_model)
         self.n_vat = 1.0 if s.ring_core_model == "scully" else 2.0  # Scully is Vatistas n = 1
+        self.order = INTEGRATORS[s.integrator]  # of the wake's time integrator
+        self.n_history = self.order - 1  # past velocities each wake node and particle keeps
         self._lattice_cache: dict = {}
 
         lat0 = self._local(collective_deg)
@@ -136,7 +139,7 @@ class Simulation:
             h = height_over_R * self.R
         else:
             h = 0.0
-        p0 = ParticleArrays.empty()
+        p0 = ParticleArrays.empty(self.n_history)
         gamma = np.zeros((self.nb, self.nc, self.ns))
         self.state = SolverState(
             step_index=0, time_s=0.0, azimuth_rad=0.0, collective_deg=float(collective_deg),
@@ -146,7 +149,8 @@ class Simulation:
             wake_birth=np.zeros(0, dtype=np.int64), closing_gamma=np.zeros((self.nw, self.nsw)),
             last_converted_gamma=np.zeros((self.nw, self.nsw)), has_converted=False,
             p_pos=p0.pos, p_alpha=p0.alpha, p_sigma=p0.sigma, p_blade=p0.blade, p_span=p0.span,
-            p_birth=p0.birth, p_merged=p0.merged, n_pruned=0, n_ground_removed=0, n_merged=0,
+            p_birth=p0.birth, p_merged=p0.merged, p_u_history=p0.u_history, p_history_steps=p0.history_steps,
+            wake_node_history=np.zeros((self.n_history, self.nw, 0, self.nsw + 1, 3)), n_pruned=0, n_ground_removed=0, n_merged=0,
             max_speed_over_tip=0.0)
         self._influence_key = None
         self._influence_lu = None
@@ -561,7 +565,21 @@ class Simulation:
                                particle_span=st.p_span)
         v_ref = max(self.omega * self.R, float(np.linalg.norm(st.freestream)), 1e-12)
         speed = checked_speed(vn, vp, v_ref, s.max_speed_over_tip, n)
-        new_nodes, p_pos = euler_move(nodes, vn, st.p_pos, vp, self.dt, n)
+        h, n_te = self.n_history, nw * (self.nsw + 1)
+        if h:
+            # the trailing-edge nodes are new; a buffer row shed at step b has n - b velocities
+            node_hist = np.concatenate([np.zeros((h, n_te, 3)), st.wake_node_history.reshape(h, -1, 3)], axis=1)
+            row_steps = np.minimum(n - st.wake_birth, h)
+            node_steps = np.concatenate([np.zeros(n_te, dtype=np.int64),
+                                         np.broadcast_to(row_steps[None, :, None], st.wake_nodes.shape[:3]).ravel()])
+            vn_move = adams_bashforth_velocity(vn.T, node_hist.transpose(0, 2, 1), node_steps, self.order).T
+            vp_move = adams_bashforth_velocity(vp, st.p_u_history, st.p_history_steps, self.order)
+            node_hist = pushed_history(vn, node_hist, h)
+            p_hist = pushed_history(vp, st.p_u_history, h)
+            p_steps = np.minimum(st.p_history_steps + 1, h).astype(np.int32)
+        else:
+            vn_move, vp_move, p_hist, p_steps = vn, vp, st.p_u_history, st.p_history_steps
+        new_nodes, p_pos = displaced(nodes, vn_move, st.p_pos, vp_move, self.dt, n)
         p_alpha = st.p_alpha
         if grad is not None:
             # The gradient holds each particle's own term, a rotation about its strength
@@ -571,21 +589,24 @@ class Simulation:
         clock.mark("convection, stretching, relaxation")
 
         # --- 5. shed, convert, merge, prune, advance
-        n_te = nw * (self.nsw + 1)
         rows, born = shed_and_convert(
             BufferRows(new_nodes[n_te:].reshape(nw, -1, self.nsw + 1, 3), st.wake_gamma, st.wake_birth,
                        st.closing_gamma, st.last_converted_gamma, st.has_converted),
             new_nodes[:n_te].reshape(nw, self.nsw + 1, 3), self._gamma_ext(gamma)[:nw, -1], n, self.buffer_rows,
-            s.particle_overlap, s.max_particles_per_ring, self.n_hub)
-        p = st.particles._replace(pos=p_pos, alpha=p_alpha)
+            s.particle_overlap, s.max_particles_per_ring, self.n_hub, h)
+        n_rows = rows.nodes.shape[1]
+        if h:
+            # the nodes' histories follow them: the trailing edge's becomes row 0's
+            node_hist = np.concatenate([node_hist[:, :n_te].reshape(h, nw, 1, self.nsw + 1, 3),
+                                        node_hist[:, n_te:].reshape(h, nw, -1, self.nsw + 1, 3)], axis=2)[:, :, :n_rows]
+        else:
+            node_hist = np.zeros((0, nw, n_rows, self.nsw + 1, 3))
+        p = st.particles._replace(pos=p_pos, alpha=p_alpha, u_history=p_hist, history_steps=p_steps)
         if born:
             p = p.append(born)
         n_merged = st.n_merged
         if s.merge_age_revs is not None and self.omega > 0 and p.sigma.shape[0]:
-            *merged, removed = merge_groups(n + 1, self.steps_per_revolution, s.merge_age_revs, s.merge_steps,
-                                            p.pos, p.alpha, p.sigma, p.birth, p.blade, p.span, p.merged)
-            pos, alpha, sigma, birth, blade, span, was_merged = merged
-            p = ParticleArrays(pos, alpha, sigma, blade, span, birth, was_merged)
+            p, removed = merge_particles(n + 1, self.steps_per_revolution, s.merge_age_revs, s.merge_steps, p)
             n_merged += removed * self._copies
         clock.mark("shedding and conversion to particles")
         n_pruned, n_ground = st.n_pruned, st.n_ground_removed
@@ -599,7 +620,8 @@ class Simulation:
             p, step_index=n + 1, time_s=st.time_s + self.dt, azimuth_rad=st.azimuth_rad + self.omega * self.dt,
             hub_z=st.hub_z + st.climb_velocity_m_s * self.dt, prev_collective_deg=st.collective_deg,
             wake_nodes=rows.nodes, wake_gamma=rows.gamma, wake_birth=rows.birth, closing_gamma=rows.closing_gamma,
-            last_converted_gamma=rows.last_converted_gamma, has_converted=rows.has_converted, n_pruned=n_pruned,
+            last_converted_gamma=rows.last_converted_gamma, has_converted=rows.has_converted,
+            wake_node_history=node_hist, n_pruned=n_pruned,
             n_ground_removed=n_ground, n_merged=n_merged, max_speed_over_tip=max(st.max_speed_over_tip, speed))
         return new, loads
 

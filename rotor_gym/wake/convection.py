@@ -3,7 +3,7 @@
 The solver's step (solver/uvlm.py) computes the velocity induced at every wake node and
 particle; these functions add the onset flow, hold the hub vortex on the shaft axis where
 symmetry puts it, refuse a diverging wake and move the nodes and particles by explicit
-Euler. They take arrays and return new ones.
+Euler or Adams-Bashforth. They take arrays and return new ones.
 """
 
 from __future__ import annotations
@@ -55,9 +55,10 @@ def checked_speed(vn, vp, v_ref: float, limit: float, step_index: int) -> float:
     return vmax / v_ref
 
 
-def euler_move(nodes, vn, pos, vp, dt: float, step_index: int):
-    """(nodes + dt vn, pos + dt vp); raises SolverDivergenceError if a particle leaves
-    the finite numbers."""
+def displaced(nodes, vn, pos, vp, dt: float, step_index: int):
+    """(nodes + dt vn, pos + dt vp): with the velocities now, an explicit Euler step, with
+    adams_bashforth_velocity's, a multistep one. Raises SolverDivergenceError if a particle
+    leaves the finite numbers."""
     new_nodes = nodes + dt * vn
     new_pos = pos
     if pos.shape[1]:
@@ -65,3 +66,45 @@ def euler_move(nodes, vn, pos, vp, dt: float, step_index: int):
         if not np.all(np.isfinite(new_pos)):
             raise SolverDivergenceError(step_index, "particle state is not finite")
     return new_nodes, new_pos
+
+
+# Explicit multistep integrators of the wake's positions, dx/dt = u(x, t): the weights of
+# the velocities u_n, u_{n-1}, u_{n-2} in x_{n+1} = x_n + dt sum_j c_j u_{n-j} (Adams-Bashforth
+# of order 1 (explicit Euler), 2 and 3; Hairer, Norsett & Wanner, Solving ODEs I, sec. III.1).
+INTEGRATORS = {"euler": 1, "ab2": 2, "ab3": 3}
+ADAMS_BASHFORTH = {1: (1.0,), 2: (1.5, -0.5), 3: (23.0 / 12.0, -16.0 / 12.0, 5.0 / 12.0)}
+
+
+def history_length(integrator: str) -> int:
+    """How many past velocities the integrator keeps (0 for explicit Euler)."""
+    return INTEGRATORS[integrator] - 1
+
+
+def adams_bashforth_velocity(u, history, steps, order: int):
+    """The velocity that moves each element this step: sum_j c_j u_{n-j}.
+
+    u: the velocity now, elements along its last axis (nodes as (3, M), particles (3, N));
+    history: (h, *u.shape) the velocities of the h previous steps, newest first; steps:
+    (N,) how many of them each element has (an element born k steps ago has k). Each
+    element takes the highest order up to `order` that its history allows, so a new
+    element starts with an Euler step, then Adams-Bashforth 2, ... . With order 1, or no
+    history at all, u itself is returned."""
+    if order <= 1 or history.shape[0] == 0:
+        return u
+    k = np.minimum(steps, min(order - 1, history.shape[0]))
+    out = u.copy()
+    for m in range(1, int(k.max(initial=0)) + 1):
+        c = ADAMS_BASHFORTH[m + 1]
+        v = c[0] * u
+        for j in range(1, m + 1):
+            v = v + c[j] * history[j - 1]
+        sel = k == m
+        out[..., sel] = v[..., sel]
+    return out
+
+
+def pushed_history(u, history, keep: int):
+    """The history after this step: u first, then the newest keep - 1 of the old one."""
+    if keep == 0:
+        return history[:0]
+    return np.concatenate([np.asarray(u)[None], history[:keep - 1]], axis=0)

@@ -23,32 +23,25 @@ from __future__ import annotations
 import numpy as np
 
 
-def merge_groups(step_index: int, steps_per_rev: int, merge_age_revs: float, merge_steps: int, pos, alpha, sigma,
-                 birth, blade, span, merged):
-    """Merge the groups that have just become old enough.
-
-    pos, alpha: (3, N); sigma, birth: (N,); blade, span: (N,) ints; merged: (N,) bool,
-    True for particles that are already the result of a merge (they stay as they are).
-    Returns the new (pos, alpha, sigma, birth, blade, span, merged) and the number of
-    particles removed by merging. Particles keep their order, merged ones take the place
-    of their group's first member, so the result is deterministic.
-    """
+def _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, sigma, birth, blade, span, merged):
+    """(the slots of the merged particles, the mask of the particles that stay, their new
+    (positions, strengths, cores, births)), or None when nothing merges."""
     n = sigma.shape[0]
     if n == 0:
-        return pos, alpha, sigma, birth, blade, span, merged, 0
+        return None
     group = np.floor(birth / merge_steps).astype(np.int64)
     # a group is complete once its last possible member has left the trailing edge;
     # it is merged when that member is merge_age_revs old
     ready = (~merged) & (step_index - (group + 1) * merge_steps >= merge_age_revs * steps_per_rev)
     if np.count_nonzero(ready) < 2:
-        return pos, alpha, sigma, birth, blade, span, merged, 0
+        return None
     idx = np.nonzero(ready)[0]
     key = np.stack([group[idx], blade[idx].astype(np.int64), span[idx].astype(np.int64)], axis=1)
     _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
     inverse = inverse.ravel()
     ng = first.shape[0]
     if ng == idx.shape[0]:
-        return pos, alpha, sigma, birth, blade, span, merged, 0
+        return None
     a = alpha[:, idx]
     w = np.linalg.norm(a, axis=0)
     wsum = np.bincount(inverse, weights=w, minlength=ng)
@@ -68,16 +61,26 @@ def merge_groups(step_index: int, steps_per_rev: int, merge_age_revs: float, mer
     keep = np.ones(n, dtype=bool)
     keep[idx] = False
     keep[slot] = True
-    pos = pos.copy()
-    alpha = alpha.copy()
-    sigma = sigma.copy()
-    birth = birth.copy()
-    merged = merged.copy()
-    pos[:, slot] = centre
-    alpha[:, slot] = new_alpha
-    sigma[slot] = new_sigma
-    birth[slot] = new_birth
-    merged[slot] = True
-    removed = n - int(np.count_nonzero(keep))
-    return (np.ascontiguousarray(pos[:, keep]), np.ascontiguousarray(alpha[:, keep]), sigma[keep], birth[keep],
-            blade[keep], span[keep], merged[keep], removed)
+    return slot, keep, (centre, new_alpha, new_sigma, new_birth)
+
+
+def merge_particles(step_index: int, steps_per_rev: int, merge_age_revs: float, merge_steps: int, p):
+    """Merge the groups of particles p (a ParticleArrays, solver/state.py) that have just
+    become old enough: (the particles after merging, the number removed).
+
+    Particles already the result of a merge (p.merged) stay as they are. Particles keep
+    their order, merged ones take the place of their group's first member, so the result
+    is deterministic. A merged particle starts a new velocity history (it is a new element
+    for the multistep integrators); the others keep theirs."""
+    found = _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, p.pos, p.alpha, p.sigma, p.birth,
+                   p.blade, p.span, p.merged)
+    if found is None:
+        return p, 0
+    slot, keep, values = found
+    arrays = p._replace(pos=p.pos.copy(), alpha=p.alpha.copy(), sigma=p.sigma.copy(), birth=p.birth.copy(),
+                        merged=p.merged.copy(), history_steps=p.history_steps.copy())
+    for name, value in zip(("pos", "alpha", "sigma", "birth"), values):
+        getattr(arrays, name)[..., slot] = value
+    arrays.merged[slot] = True
+    arrays.history_steps[slot] = 0
+    return arrays.select(keep), p.sigma.shape[0] - int(np.count_nonzero(keep))

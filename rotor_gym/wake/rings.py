@@ -156,14 +156,15 @@ class BufferRows(NamedTuple):
 
 
 def shed_and_convert(rows: BufferRows, te_nodes: np.ndarray, te_gamma: np.ndarray, step: int, buffer_rows: int,
-                     overlap: float, max_particles_per_ring: int, n_hub: int):
+                     overlap: float, max_particles_per_ring: int, n_hub: int, history_length: int = 0):
     """Shed a row and convert the rows older than the buffer into particles.
 
     te_nodes: (nw, strips + 1, 3) the trailing-edge nodes after convection (the new row's
     downstream edge); te_gamma: (nw, strips) the trailing-edge rings' circulations, which
     the new row carries; step: the step at which it is shed. Returns the new BufferRows and
-    a list of ParticleArrays-like tuples (pos, alpha, sigma, blade, span, birth, merged),
-    one per converted row and blade, in that order. Nothing is written in place."""
+    a list of ParticleArrays (solver/state.py; with `history_length` past velocities, none
+    known yet), one per converted row and blade, in that order. Nothing is written in
+    place."""
     from ..solver.state import ParticleArrays
 
     nodes = np.concatenate([te_nodes[:, None], rows.nodes], axis=1)
@@ -183,9 +184,8 @@ def shed_and_convert(rows: BufferRows, te_nodes: np.ndarray, te_gamma: np.ndarra
             last[b] = gamma[b, k]
             # span tags: 0 .. n_spanwise-1 from root to tip; the hub strip is -1; the ring's
             # upstream edge left the trailing edge one step after its downstream edge
-            new.append(ParticleArrays(p.T, a.T, sg, np.full(sg.shape[0], b, dtype=np.int32),
-                                      (strip - n_hub).astype(np.int32), born_step + 1.0 - frac,
-                                      np.zeros(sg.shape[0], dtype=bool)))
+            new.append(ParticleArrays.born(p.T, a.T, sg, np.full(sg.shape[0], b, dtype=np.int32),
+                                           (strip - n_hub).astype(np.int32), born_step + 1.0 - frac, history_length))
         has_converted = True
         nodes, gamma, birth = nodes[:, :k], gamma[:, :k], birth[:k]
     return BufferRows(nodes, gamma, birth, closing, last, has_converted), new

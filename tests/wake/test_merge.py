@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from rotor_gym import Simulation, SolverSettings, get_rotor
-from rotor_gym.wake.merge import merge_groups
+from rotor_gym.solver.state import ParticleArrays
+from rotor_gym.wake.merge import merge_particles
 
 
 def _particles(n, seed=0):
@@ -15,13 +16,14 @@ def _particles(n, seed=0):
     birth = rng.uniform(0.0, 40.0, n)
     blade = rng.integers(0, 2, n).astype(np.int32)
     span = rng.integers(0, 3, n).astype(np.int32)
-    return pos, alpha, sigma, birth, blade, span, np.zeros(n, dtype=bool)
+    return ParticleArrays.born(pos, alpha, sigma, blade, span, birth, 1)._replace(history_steps=np.ones(n, dtype=np.int32))
 
 
 def test_merging_conserves_total_strength_and_the_centre_of_vorticity():
-    pos, alpha, sigma, birth, blade, span, merged = _particles(400)
-    out = merge_groups(60, 12, 1.0, 4, pos, alpha, sigma, birth, blade, span, merged)
-    p2, a2, s2, b2, bl2, sp2, m2, removed = out
+    p = _particles(400)
+    pos, alpha, sigma, birth, blade, span = p.pos, p.alpha, p.sigma, p.birth, p.blade, p.span
+    out, removed = merge_particles(60, 12, 1.0, 4, p)
+    p2, a2, s2, bl2, sp2, m2 = out.pos, out.alpha, out.sigma, out.blade, out.span, out.merged
     assert removed > 100 and p2.shape[1] == 400 - removed
     np.testing.assert_allclose(a2.sum(axis=1), alpha.sum(axis=1), rtol=0, atol=1e-12)
     # per group: the merged particle sits at the |alpha|-weighted centre of its members
@@ -36,17 +38,18 @@ def test_merging_conserves_total_strength_and_the_centre_of_vorticity():
         # the core is the group's second moment: sum w (sigma^2 + |x - centre|^2), w = |alpha|/sum|alpha|
         d2 = np.sum((pos[:, members] - centre[:, None]) ** 2, axis=0)
         assert s2[hit[0]] ** 2 == pytest.approx(np.sum(w * (sigma[members] ** 2 + d2)) / w.sum(), rel=1e-12)
-    # particles not ready are untouched and in their order
+    # particles not ready are untouched and in their order, with their velocity history;
+    # a merged particle is a new element for the multistep integrators
     np.testing.assert_array_equal(p2[:, ~m2], pos[:, ~ready])
+    assert np.all(out.history_steps[~m2] == 1) and np.all(out.history_steps[m2] == 0)
 
 
 def test_nothing_merges_before_its_age_and_merged_particles_stay():
-    pos, alpha, sigma, birth, blade, span, merged = _particles(50)
-    out = merge_groups(0, 12, 1.0, 4, pos, alpha, sigma, birth, blade, span, merged)
-    assert out[-1] == 0
-    merged[:] = True
-    out = merge_groups(1000, 12, 1.0, 4, pos, alpha, sigma, birth, blade, span, merged)
-    assert out[-1] == 0
+    p = _particles(50)
+    out, removed = merge_particles(0, 12, 1.0, 4, p)
+    assert removed == 0 and out is p
+    out, removed = merge_particles(1000, 12, 1.0, 4, p._replace(merged=np.ones(50, dtype=bool)))
+    assert removed == 0
 
 
 def test_the_solver_merges_old_particles():

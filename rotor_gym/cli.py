@@ -194,6 +194,32 @@ def cmd_ground_effect(args):
     return 0
 
 
+def cmd_climb(args):
+    from .geometry.presets import get_rotor
+    from .studies import climb_sweep, plot_climb
+
+    sweep = climb_sweep(get_rotor(args.rotor), _numbers("climb-ratios", args.climb_ratios),
+                        collective_deg=args.collective, settings=_settings_from_args(args),
+                        revolutions=args.revolutions, progress=not args.no_progress)
+    if args.plot:
+        plot_climb(sweep, args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    if args.json:
+        from .solver.result import _finite_or_none
+
+        print(json.dumps(_finite_or_none(sweep), allow_nan=False))
+        return 0
+    print(f"{sweep['rotor']}, axial climb at {sweep['collective_deg']:g} deg collective")
+    print(f"{'Vc/(OR)':>8} {'C_T':>10} {'C_P':>11} {'BEMT C_T':>10} {'BEMT C_P':>11} {'momentum C_T':>12} "
+          f"{'lost/BEMT':>9}")
+    for r in sweep["climb"]:
+        lost = "" if r["CT_lost_over_bemt"] is None else f"{r['CT_lost_over_bemt']:9.3f}"
+        flag = "  (transient)" if r["transient"] else ""
+        print(f"{r['climb_ratio']:8.3f} {r['CT']:10.6f} {r['CP']:11.7f} {r['bemt_CT']:10.6f} {r['bemt_CP']:11.7f} "
+              f"{r['momentum_CT']:12.6f} {lost:>9}{flag}")
+    return 0
+
+
 def cmd_bench(args):
     from .bench import run_benchmarks
 
@@ -309,6 +335,25 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--plot", metavar="FILE.png", help="write the ratio beside Cheeseman-Bennett and Hayden")
     g.add_argument("--no-progress", action="store_true")
     g.set_defaults(func=cmd_ground_effect)
+
+    cl = sub.add_parser("climb", help="axial climb at fixed collective: C_T and C_P against climb ratio, beside "
+                                      "BEMT and momentum theory")
+    cl.add_argument("--rotor", default="caradonna-tung")
+    cl.add_argument("--collective", type=float, default=12.0,
+                    help="fixed collective, deg (high enough for thrust at every climb ratio)")
+    cl.add_argument("--climb-ratios", default="0,0.02,0.04,0.06,0.08,0.1",
+                    help="comma-separated V_c/(Omega R); hover (0) is always run")
+    cl.add_argument("--revolutions", type=float, default=10.0)
+    cl.add_argument("--dpsi", type=float, default=10.0)
+    cl.add_argument("--n-spanwise", type=int, default=12)
+    cl.add_argument("--n-chordwise", type=int, default=4)
+    cl.add_argument("--cd0", type=float, default=0.0)
+    cl.add_argument("--precision", choices=PRECISIONS, default=None)
+    cl.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None)
+    cl.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
+    cl.add_argument("--plot", metavar="FILE.png", help="C_T and C_P against climb ratio, every model")
+    cl.add_argument("--no-progress", action="store_true")
+    cl.set_defaults(func=cmd_climb)
 
     f = sub.add_parser("fidelity", help="each fidelity preset against the solver at its defaults: C_T, ground "
                                         "effect, collective slope, sink-rate response, env steps/s")

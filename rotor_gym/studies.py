@@ -1,12 +1,17 @@
-"""Parameter studies built on the solver: the in-ground-effect sweep."""
+"""Parameter studies built on the solver: the in-ground-effect sweep, the climb sweep."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
+from . import _checks
 from .io.files import save_figure
 from .solver.uvlm import Simulation
+from .theory.bemt import bemt
 from .theory.ground_effect import cheeseman_bennett_power_ratio, cheeseman_bennett_thrust_ratio, hayden_power_ratio
+from .theory.momentum import uniform_inflow_thrust_coefficient
 
 
 def _run(rotor, settings, revolutions, collective_deg, thrust_coefficient, height, progress):
@@ -92,4 +97,77 @@ def plot_ground_effect(sweep: dict, path) -> None:
     ax.set_title(f"{sweep['rotor']}: ground effect")
     ax.grid(alpha=0.3)
     ax.legend()
+    save_figure(fig, path)
+
+
+def climb_sweep(rotor, climb_ratios, *, collective_deg: float = 12.0, settings=None, revolutions: float = 10.0,
+                progress: bool = False) -> dict:
+    """The rotor at fixed collective in axial climb, at each climb ratio lambda_c =
+    V_c / (Omega R) (0 is hover), with the free vortex wake, blade-element momentum theory
+    (tip loss) and blade-element theory with uniform momentum inflow, in one call.
+
+    Per climb ratio: C_T, C_P and the thrust lost to climb, C_T(hover) - C_T(lambda_c), of
+    each model (the vortex runs' figures are means over their last revolution, flagged
+    `transient` when it had not settled); the ideal power of momentum theory at the vortex
+    run's thrust, C_T (lambda_c + lambda_i), and the ratio of it to the run's C_P (in hover
+    the figure of merit). A climb ratio must leave the rotor in its normal working state:
+    momentum theory then has thrust, lambda_c < 2 theta_0.75 / 3."""
+    ratios = [float(v) for v in climb_ratios]
+    if not ratios:
+        raise ValueError("climb_ratios must name at least one climb ratio V_c/(Omega R)")
+    for v in ratios:
+        _checks.in_range("climb_ratio", v, 0.0, 0.5)
+    if 0.0 not in ratios:
+        ratios = [0.0] + ratios  # the hover reference of the thrust lost to climb
+    ratios = sorted(set(ratios))
+    theta = math.radians(collective_deg)
+    for v in ratios:  # refuse a climb ratio momentum theory cannot carry before any run
+        uniform_inflow_thrust_coefficient(rotor.solidity, theta, climb_inflow=v)
+    vt = rotor.tip_speed_m_s
+    rows = []
+    for v in ratios:
+        res = Simulation(rotor, collective_deg, settings, climb_velocity_m_s=v * vt).run(revolutions, progress=progress)
+        b = bemt(rotor, collective_deg, climb_velocity_m_s=v * vt)
+        ct_m = uniform_inflow_thrust_coefficient(rotor.solidity, theta, climb_inflow=v)
+        # momentum theory's induced inflow at the run's thrust: lambda_i (lambda_c + lambda_i) = C_T / 2
+        lam_i = -0.5 * v + math.sqrt(0.25 * v * v + 0.5 * max(res.CT, 0.0))
+        cp_ideal = res.CT * (v + lam_i)
+        rows.append({"climb_ratio": v, "climb_velocity_m_s": v * vt, "CT": res.CT, "CP": res.CP,
+                     "CP_ideal": cp_ideal, "ideal_over_actual_power": cp_ideal / res.CP if res.CP > 0 else None,
+                     "transient": res.transient, "max_particle_speed_over_tip": res.max_particle_speed_over_tip,
+                     "n_particles": res.n_particles, "wall_time_s": res.wall_time_s,
+                     "bemt_CT": b.CT, "bemt_CP": b.CP, "momentum_CT": ct_m})
+    hover = rows[0]
+    for row in rows:
+        row["CT_lost"] = hover["CT"] - row["CT"]
+        row["bemt_CT_lost"] = hover["bemt_CT"] - row["bemt_CT"]
+        row["momentum_CT_lost"] = hover["momentum_CT"] - row["momentum_CT"]
+        row["CT_lost_over_bemt"] = row["CT_lost"] / row["bemt_CT_lost"] if row["climb_ratio"] > 0 else None
+    return {"rotor": rotor.name, "collective_deg": float(collective_deg), "revolutions": float(revolutions),
+            "climb": rows}
+
+
+def plot_climb(sweep: dict, path) -> None:
+    """PNG of C_T and C_P against climb ratio, every model (written atomically)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = sweep["climb"]
+    lam = [r["climb_ratio"] for r in rows]
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
+    a1.plot(lam, [r["CT"] for r in rows], "o-", label="rotor_gym UVLM (vorton wake)")
+    a1.plot(lam, [r["bemt_CT"] for r in rows], "s--", label="BEMT (tip loss)")
+    a1.plot(lam, [r["momentum_CT"] for r in rows], "^:", label="blade-element + uniform momentum inflow")
+    a1.set_ylabel("C_T")
+    a2.plot(lam, [r["CP"] for r in rows], "o-", label="rotor_gym UVLM")
+    a2.plot(lam, [r["bemt_CP"] for r in rows], "s--", label="BEMT")
+    a2.plot(lam, [r["CP_ideal"] for r in rows], ":", label="momentum ideal at the UVLM thrust")
+    a2.set_ylabel("C_P")
+    for ax in (a1, a2):
+        ax.set_xlabel("climb ratio V_c / (Omega R)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{sweep['rotor']}: axial climb at {sweep['collective_deg']:g} deg collective")
     save_figure(fig, path)

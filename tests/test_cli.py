@@ -135,3 +135,22 @@ def test_a_diverging_run_exits_3_and_keeps_its_history_in_json(capsys, monkeypat
     assert "solver diverged at step 17" in captured.err and "Traceback" not in captured.err
     assert main(["hover", *QUICK[:1], "3", *QUICK[2:]]) == 3
     assert "after 1.42 revolutions" in capsys.readouterr().err  # 17 steps of 12 a revolution
+
+
+def test_climb_command_json_plot_and_the_trend(capsys, tmp_path):
+    """At fixed collective every model loses thrust as the climb ratio rises (validation.md:
+    Caradonna 1999, checked against momentum theory), and the sweep carries its hover."""
+    png = tmp_path / "climb.png"
+    args = ["climb", "--climb-ratios", "0.04,0.08", "--revolutions", "2", "--dpsi", "30", "--n-spanwise", "4",
+            "--n-chordwise", "1", "--no-progress", "--json", "--plot", str(png)]
+    assert main(args) == 0
+    d = json.loads(capsys.readouterr().out.strip())
+    rows = d["climb"]
+    assert [r["climb_ratio"] for r in rows] == [0.0, 0.04, 0.08]
+    for key in ("CT", "bemt_CT", "momentum_CT"):
+        values = [r[key] for r in rows]
+        assert values[0] > values[1] > values[2] > 0.0, key
+    assert rows[0]["CT_lost_over_bemt"] is None and rows[2]["CT_lost_over_bemt"] > 0.0
+    assert png.stat().st_size > 1000
+    assert main(["climb", "--collective", "5", "--climb-ratios", "0.1", "--no-progress"]) == 2  # no thrust left
+    assert "climb_inflow" in capsys.readouterr().err

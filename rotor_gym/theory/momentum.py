@@ -33,13 +33,29 @@ def profile_power_coefficient(solidity: float, cd0: float) -> float:
     return solidity * cd0 / 8.0
 
 
-def uniform_inflow_thrust_coefficient(solidity: float, theta_75_rad: float, lift_slope: float = 2.0 * math.pi) -> float:
-    """Blade-element theory with the uniform hover inflow of momentum theory (Leishman
-    eq. 3.58 with lambda = sqrt(C_T/2)): C_T = (sigma a / 2)(theta_0.75 / 3 - lambda / 2),
-    exact for a linearly twisted, constant-chord blade from the axis to the tip without tip
-    loss. With x = sqrt(C_T): x^2 + (sigma a / (4 sqrt 2)) x - sigma a theta_0.75 / 6 = 0;
-    a negative pitch gives the mirror image, a negative thrust."""
-    b = solidity * lift_slope / (4.0 * math.sqrt(2.0))
-    c = solidity * lift_slope * abs(theta_75_rad) / 6.0
-    x = 0.5 * (-b + math.sqrt(b * b + 4.0 * c))
-    return math.copysign(x * x, theta_75_rad)
+def uniform_inflow_thrust_coefficient(solidity: float, theta_75_rad: float, lift_slope: float = 2.0 * math.pi, *,
+                                      climb_inflow: float = 0.0) -> float:
+    """Blade-element theory with the uniform inflow of momentum theory (Leishman eq. 3.58):
+    C_T = (sigma a / 2)(theta_0.75 / 3 - lambda / 2), exact for a linearly twisted,
+    constant-chord blade from the axis to the tip without tip loss, with lambda =
+    lambda_c + lambda_i and the momentum balance C_T = 2 lambda_i lambda (hover:
+    lambda = sqrt(C_T / 2)). Eliminating C_T: 2 lambda^2 + (k/2 - 2 lambda_c) lambda -
+    k theta_0.75 / 3 = 0 with k = sigma a / 2. In hover a negative pitch gives the mirror
+    image, a negative thrust; in climb (climb_inflow = V_c / (Omega R) > 0) the pitch must
+    keep the rotor in its normal working state, C_T > 0, i.e. lambda_c < 2 theta_0.75 / 3."""
+    lam_c = float(climb_inflow)
+    if not (math.isfinite(lam_c) and lam_c >= 0.0):
+        raise ValueError(f"climb_inflow must be >= 0 (hover or axial climb), got {climb_inflow!r}")
+    k = 0.5 * solidity * lift_slope
+    if lam_c == 0.0:
+        b = solidity * lift_slope / (4.0 * math.sqrt(2.0))
+        c = solidity * lift_slope * abs(theta_75_rad) / 6.0
+        x = 0.5 * (-b + math.sqrt(b * b + 4.0 * c))
+        return math.copysign(x * x, theta_75_rad)
+    limit = 2.0 * theta_75_rad / 3.0
+    if not lam_c < limit:
+        raise ValueError(f"climb_inflow={lam_c!r} leaves no thrust at theta_0.75 = {theta_75_rad!r} rad; allowed: "
+                         f"[0, {limit:.4g}) (the normal working state)")
+    bq = 0.5 * k - 2.0 * lam_c
+    lam = (-bq + math.sqrt(bq * bq + 8.0 * k * theta_75_rad / 3.0)) / 4.0
+    return k * (theta_75_rad / 3.0 - 0.5 * lam)

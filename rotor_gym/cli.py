@@ -29,6 +29,12 @@ def _settings_from_args(args):
     kw = {"dpsi_deg": args.dpsi, "n_spanwise": args.n_spanwise, "n_chordwise": args.n_chordwise,
           "profile_drag_cd0": args.cd0, "particle_precision": args.precision or "float64",
           "integrator": getattr(args, "integrator", None) or "euler"}
+    if getattr(args, "wake", None) == "panel":
+        kw["wake_model"] = "panel"
+    if getattr(args, "core", None):
+        kw["ring_core_model"] = args.core
+    if getattr(args, "core_size", None) is not None:
+        kw["wake_core_over_chord"] = args.core_size
     return SolverSettings(**kw)
 
 
@@ -309,9 +315,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="trim the collective to this C_T (the --collective value is the first guess)")
     h.add_argument("--fidelity", choices=tuple(FIDELITY_NAMES), default=None,
                    help="use the solver settings of this RotorGroundEffect-v0 fidelity (replaces --dpsi, --n-spanwise, --n-chordwise)")
-    h.add_argument("--wake", choices=("free", "prescribed"), default="free",
-                   help="free: the vortex-particle wake (time-marching); prescribed: Landgrebe's hover wake, "
-                        "converged on thrust (hover out of ground effect only)")
+    h.add_argument("--wake", choices=("vorton", "free", "panel", "prescribed"), default="vorton",
+                   help="vorton (or free): the free vortex-particle wake; panel: the free vortex-ring wake over "
+                        "the whole wake age; prescribed: Landgrebe's hover wake, converged on thrust (hover out "
+                        "of ground effect only)")
+    h.add_argument("--core", choices=("lamb-oseen", "scully", "vatistas"), default=None,
+                   help="core model of the vortex filaments (default: vatistas, n = 2)")
+    h.add_argument("--core-size", type=float, default=None, metavar="R_C0_OVER_CHORD",
+                   help="initial core radius of the wake filaments over the tip chord (default: the bound "
+                        "filaments' core; with --wake panel it grows with age, Squire / Bhagwat-Leishman)")
     h.add_argument("--wake-revolutions", type=float, default=20.0,
                    help="length of the prescribed wake, revolutions (with --wake prescribed)")
     h.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")

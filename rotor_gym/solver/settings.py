@@ -15,6 +15,8 @@ from ..wake.convection import INTEGRATORS
 
 COLLECTIVE_LIMIT_DEG = 30.0  # |collective| allowed anywhere in the solver
 STRETCHING = ("transposed", "classic", "none")
+WAKE_MODELS = ("vorton", "panel")
+UNLIMITED_ROWS = 10**9  # the panel wake without an age limit keeps every row
 ROOT_VORTEX = ("hub", "free")
 
 
@@ -30,6 +32,26 @@ class SolverSettings:
         at the tip and root where the trailing vorticity is strongest.
     dpsi_deg = 10
         Azimuth step; the convergence study halves it.
+    wake_model = 'vorton'
+        'vorton': the near wake is a buffer of vortex rings that turn into particles after
+        buffer_wake_age_deg. 'panel': the classic free vortex-ring wake of Katz & Plotkin
+        over the whole wake age (max_wake_age_revs; the oldest rows fade over
+        wake_fade_revs and are dropped), convected at its nodes, with images in ground
+        effect; no particles.
+    wake_core_over_chord = None, core_growth = None, core_growth_a1 = 1e-4
+        Initial core radius of the wake's filaments (buffer rings; with the panel wake the
+        whole wake) over the blade's tip chord, and its growth with wake age zeta (Squire;
+        Bhagwat & Leishman; physics.md sec. 2): r_c = sqrt(r_c0^2 + 4 alpha delta nu zeta/Omega),
+        alpha = 1.25643, delta = 1 + a1 |Gamma|/nu with each filament's circulation, nu of
+        sea-level air. None for the core: the bound filaments' regularisation core
+        (ring_core_fraction), so the core is continuous at the trailing edge: a core of a
+        few per cent of the chord there would reach the collocation points of the last
+        chordwise panel (a fixed wing's lift slope fell by 24 % with 0.05 c). core_growth
+        None: on in the panel wake, off in the vorton wake's buffer (its rows are a few
+        steps old). a1 = 1e-4 is the order the thesis (after Leishman et al. 2002) and
+        physics.md give; for the Caradonna-Tung rotor at 8 deg it grows the tip vortex's
+        core to about 4 % of the chord in one revolution, within the 3-10 % quoted for
+        measured tip vortices.
     buffer_wake_age_deg = 20
         The newest wake rows stay vortex rings (filaments) for this wake age before turning
         into particles: the near wake that sets the tip loss stays a sharp sheet, and at
@@ -114,6 +136,10 @@ class SolverSettings:
     n_spanwise: int = 12
     spanwise_spacing: str = "cosine"
     dpsi_deg: float = 10.0
+    wake_model: str = "vorton"
+    wake_core_over_chord: float | None = None
+    core_growth: bool | None = None
+    core_growth_a1: float = 1e-4
     buffer_wake_age_deg: float = 20.0
     buffer_rows: int | None = None
     particle_overlap: float = 1.5
@@ -145,6 +171,12 @@ class SolverSettings:
         _checks.integer("n_spanwise", self.n_spanwise, 2, 512)
         _checks.choice("spanwise_spacing", self.spanwise_spacing, SPACINGS)
         _checks.in_range("dpsi_deg", self.dpsi_deg, 0.5, 45.0)
+        _checks.choice("wake_model", self.wake_model, WAKE_MODELS)
+        if self.wake_core_over_chord is not None:
+            _checks.in_range("wake_core_over_chord", self.wake_core_over_chord, 1e-4, 1.0)
+        if self.core_growth is not None and not isinstance(self.core_growth, bool):
+            raise ValueError(f"core_growth must be True, False or None, got {self.core_growth!r}")
+        _checks.in_range("core_growth_a1", self.core_growth_a1, 0.0, 1.0)
         _checks.in_range("buffer_wake_age_deg", self.buffer_wake_age_deg, 0.0, 3600.0)
         if self.buffer_rows is not None:
             _checks.integer("buffer_rows", self.buffer_rows, 1, 100000)
@@ -176,9 +208,19 @@ class SolverSettings:
         _checks.in_range("profile_drag_cd0", self.profile_drag_cd0, 0.0, 0.5)
 
     def resolved_buffer_rows(self) -> int:
+        """Rows of vortex rings kept behind the blade: with the panel wake, every row up to
+        the maximum wake age (or buffer_rows); else buffer_rows or buffer_wake_age_deg."""
         if self.buffer_rows is not None:
             return self.buffer_rows
+        if self.wake_model == "panel":
+            if self.max_wake_age_revs is None:
+                return UNLIMITED_ROWS
+            return max(1, int(math.ceil(self.max_wake_age_revs * 360.0 / self.dpsi_deg - 1e-9)))
         return max(1, int(math.ceil(self.buffer_wake_age_deg / self.dpsi_deg - 1e-9)))
+
+    def resolved_core_growth(self) -> bool:
+        """Whether the wake filaments' cores grow with age (core_growth; None: with the panel wake)."""
+        return self.wake_model == "panel" if self.core_growth is None else self.core_growth
 
     def with_(self, **changes) -> "SolverSettings":
         return replace(self, **changes)

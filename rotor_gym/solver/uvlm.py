@@ -34,6 +34,7 @@ from ..kernels.summation import particle_sum
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
 from ..wake.convection import (INTEGRATORS, adams_bashforth_velocity, checked_speed, displaced, pushed_history,
                                wake_velocity)
+from ..wake.cores import grown_core
 from ..wake.dynamics import fade_weights, prune, relaxation_per_step, stretch_and_relax
 from ..wake.merge import merge_particles
 from ..wake.rings import BufferRows, grid_circulation, grid_geometry, grid_segments, ring_corners, shed_and_convert
@@ -122,6 +123,7 @@ class Simulation:
         # shaft to the root cutout, whose circulation is tied to the root strip's.
         self.n_hub = 1 if s.root_vortex == "hub" else 0
         self.nsw = self.ns + self.n_hub
+        self.panel = s.wake_model == "panel"  # the ring wake over the whole wake age, no particles
         self.buffer_rows = s.resolved_buffer_rows()
         self.core = core_code(s.ring_core_model)
         self.n_vat = 1.0 if s.ring_core_model == "scully" else 2.0  # Scully is Vatistas n = 1
@@ -132,6 +134,10 @@ class Simulation:
         lat0 = self._local(collective_deg)
         smallest = min(float(np.min(np.abs(lat0.strip_width_m))), float(np.min(lat0.strip_chord_m)) / self.nc)
         self.ring_core_m = s.ring_core_fraction * smallest
+        # the wake filaments' initial core (over the tip chord, or the bound filaments') and its growth
+        wake_core = s.wake_core_over_chord
+        self.wake_core_m = self.ring_core_m if wake_core is None else wake_core * float(lat0.strip_chord_m[-1])
+        self.core_growth_a1 = s.core_growth_a1 if s.resolved_core_growth() else None
 
         self.ground = height_over_R is not None
         if self.ground:
@@ -293,14 +299,32 @@ class Simulation:
         return Sources(self._wake_segments(st, geo["ring_nodes"][:self.nw, -1]), x1b, x2b, pos, alpha, s2)
 
     def _wake_segments(self, st: SolverState, te_nodes):
-        """Segments of the buffer rings (with the row touching the trailing edge) and closing filaments."""
+        """Segments of the buffer rings (with the row touching the trailing edge) and closing
+        filaments: (x1, x2, circulation, core radius)."""
         xs1, xs2, gs = [], [], []
         nrows = st.wake_gamma.shape[1]
         if nrows == 0:
             return None
+        wake_gamma = st.wake_gamma
+        if self.panel:
+            # the panel wake's oldest rows fade before they are dropped, as old particles do
+            w = self._fade(st.step_index - st.wake_birth)
+            if w is not None:
+                wake_gamma = wake_gamma * w[None, :, None]
+        if self.core_growth_a1 is not None:
+            # the age of every node row (the trailing edge: 0), of each ring's streamwise
+            # segments the mean of its two rows' (in steps)
+            node_age = np.concatenate([[0.0], (st.step_index - st.wake_birth).astype(float)])
+            seg_age = np.concatenate([np.repeat(node_age, self.nsw),
+                                      np.repeat(0.5 * (node_age[:-1] + node_age[1:]), self.nsw + 1)])
+            ages = []
         for b in range(self.nw):
             nodes = np.concatenate([te_nodes[b][None], st.wake_nodes[b]], axis=0)
-            x1, x2, g = grid_segments(nodes, st.wake_gamma[b])
+            x1, x2, g = grid_segments(nodes, wake_gamma[b])
+            if self.core_growth_a1 is not None:
+                ages.append(seg_age)
+                if st.has_converted:
+                    ages.append(np.full(self.nsw, node_age[-1]))
             xs1.append(x1)
             xs2.append(x2)
             gs.append(g)
@@ -309,9 +333,13 @@ class Simulation:
                 xs1.append(last[:-1])
                 xs2.append(last[1:])
                 gs.append(st.closing_gamma[b])
-        g = np.concatenate(gs)
-        return (self._replicate(np.concatenate(xs1), -1), self._replicate(np.concatenate(xs2), -1),
-                np.tile(g, self._copies))
+        g = np.tile(np.concatenate(gs), self._copies)
+        if self.core_growth_a1 is None:
+            rc = np.full(g.shape[0], self.wake_core_m)
+        else:
+            rc = grown_core(self.wake_core_m, np.tile(np.concatenate(ages), self._copies) * self.dt, g,
+                            self.core_growth_a1)
+        return (self._replicate(np.concatenate(xs1), -1), self._replicate(np.concatenate(xs2), -1), g, rc)
 
     def _bound_geometry(self, geo):
         """End points (x1, x2) of the bound segments of every blade, blade by blade."""
@@ -324,26 +352,32 @@ class Simulation:
         return np.concatenate([grid_circulation(gamma[b]) for b in range(self.nb)])
 
     def _segment_velocity(self, targets, segs, out, target_core2=None):
+        """Add the velocity of segments (x1, x2, circulation[, core radius; default the bound
+        filaments' core]) at targets (M, 3) to out."""
         if segs is None:
             return
-        x1, x2, g = segs
+        x1, x2, g = segs[:3]
         keep = g != 0.0
         if not np.any(keep):
             return
         x1 = np.ascontiguousarray(x1[keep])
         x2 = np.ascontiguousarray(x2[keep])
         g = np.ascontiguousarray(g[keep])
-        rc = np.full(g.shape[0], self.ring_core_m)
+        rc = np.ascontiguousarray(segs[3][keep]) if len(segs) > 3 else np.full(g.shape[0], self.ring_core_m)
         segments_on_points(np.ascontiguousarray(targets), x1, x2, g, rc, self.core, self.n_vat, self.ground, out,
                            target_core2)
 
-    def _source_alpha(self, st: SolverState) -> np.ndarray:
-        """Particle strengths as sources, faded over the last `wake_fade_revs` of wake age."""
+    def _fade(self, age_steps):
+        """Weights of wake elements of these ages as sources (fade_weights), or None if all are 1."""
         s = self.settings
         if s.max_wake_age_revs is None or self.omega <= 0:
-            return st.p_alpha
+            return None
         n_rev = self.steps_per_revolution
-        w = fade_weights(st.step_index - st.p_birth, s.max_wake_age_revs * n_rev, s.wake_fade_revs * n_rev)
+        return fade_weights(age_steps, s.max_wake_age_revs * n_rev, s.wake_fade_revs * n_rev)
+
+    def _source_alpha(self, st: SolverState) -> np.ndarray:
+        """Particle strengths as sources, faded over the last `wake_fade_revs` of wake age."""
+        w = self._fade(st.step_index - st.p_birth)
         return st.p_alpha if w is None else np.ascontiguousarray(st.p_alpha * w)
 
     def _particle_sources(self, st: SolverState):
@@ -593,7 +627,7 @@ class Simulation:
             BufferRows(new_nodes[n_te:].reshape(nw, -1, self.nsw + 1, 3), st.wake_gamma, st.wake_birth,
                        st.closing_gamma, st.last_converted_gamma, st.has_converted),
             new_nodes[:n_te].reshape(nw, self.nsw + 1, 3), self._gamma_ext(gamma)[:nw, -1], n, self.buffer_rows,
-            s.particle_overlap, s.max_particles_per_ring, self.n_hub, h)
+            s.particle_overlap, s.max_particles_per_ring, self.n_hub, h, convert=not self.panel)
         n_rows = rows.nodes.shape[1]
         if h:
             # the nodes' histories follow them: the trailing edge's becomes row 0's
@@ -629,12 +663,13 @@ class Simulation:
         """Filament segments as particles (one per segment, at its midpoint, strength G l,
         core overlap x max(|l|, filament core)), with images: how filaments enter the
         particles' stretching gradient."""
-        x1, x2, g = segs
+        x1, x2, g = segs[:3]
         keep = g != 0.0
         l = (x2 - x1)[keep]
         fpos = np.ascontiguousarray((0.5 * (x1 + x2))[keep].T)
         falpha = np.ascontiguousarray((g[keep, None] * l).T)
-        fs2 = (self.settings.particle_overlap * np.maximum(np.linalg.norm(l, axis=1), self.ring_core_m)) ** 2
+        core = segs[3][keep] if len(segs) > 3 else self.ring_core_m
+        fs2 = (self.settings.particle_overlap * np.maximum(np.linalg.norm(l, axis=1), core)) ** 2
         if self.ground:
             return with_images(fpos, falpha, fs2)
         return fpos, falpha, fs2

@@ -156,8 +156,10 @@ class BufferRows(NamedTuple):
 
 
 def shed_and_convert(rows: BufferRows, te_nodes: np.ndarray, te_gamma: np.ndarray, step: int, buffer_rows: int,
-                     overlap: float, max_particles_per_ring: int, n_hub: int, history_length: int = 0):
-    """Shed a row and convert the rows older than the buffer into particles.
+                     overlap: float, max_particles_per_ring: int, n_hub: int, history_length: int = 0, *,
+                     convert: bool = True):
+    """Shed a row and convert the rows older than the buffer into particles (with
+    convert=False, the panel wake, drop them: a ring row is a set of closed loops).
 
     te_nodes: (nw, strips + 1, 3) the trailing-edge nodes after convection (the new row's
     downstream edge); te_gamma: (nw, strips) the trailing-edge rings' circulations, which
@@ -174,6 +176,9 @@ def shed_and_convert(rows: BufferRows, te_nodes: np.ndarray, te_gamma: np.ndarra
     last = rows.last_converted_gamma.copy()
     has_converted = rows.has_converted
     new = []
+    if not convert:
+        return BufferRows(nodes[:, :buffer_rows], gamma[:, :buffer_rows], birth[:buffer_rows], closing, last,
+                          has_converted), new
     while gamma.shape[1] > buffer_rows:
         k = gamma.shape[1] - 1
         born_step = int(birth[k])

@@ -13,11 +13,11 @@ import pytest
 from rotor_gym import FixedWing, Simulation, SolverSettings
 
 
-def lift_slope(aspect_ratio, n_steps, buffer_rows=100000, alpha_deg=2.0):
+def lift_slope(aspect_ratio, n_steps, buffer_rows=100000, alpha_deg=2.0, wake_model="vorton"):
     c, u = 1.0, 10.0
     wing = FixedWing(span_m=aspect_ratio * c, chord_m=c)
     settings = SolverSettings(n_chordwise=8, n_spanwise=32, free_wake=False, buffer_rows=buffer_rows,
-                              root_vortex="free", max_wake_age_revs=None)
+                              root_vortex="free", max_wake_age_revs=None, wake_model=wake_model)
     sim = Simulation(wing, alpha_deg, settings, freestream_m_s=(0.0, -u, 0.0), dt_s=c / (4 * u))
     for _ in range(n_steps):
         loads = sim.step()

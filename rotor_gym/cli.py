@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 
 from . import __version__
 from .fidelity import FIDELITIES as FIDELITY_NAMES
@@ -226,6 +227,24 @@ def cmd_climb(args):
     return 0
 
 
+def cmd_study(args):
+    from .geometry.presets import get_rotor
+    from .studies import core_model_study
+
+    sizes = [None if v.strip() in ("bound", "none") else float(v) for v in args.core_sizes.split(",") if v.strip()]
+    t0 = time.perf_counter()
+    study = core_model_study(get_rotor(args.rotor), collectives=_numbers("collectives", args.collectives),
+                             cores=[c for c in args.cores.split(",") if c], core_sizes=sizes,
+                             revolutions=args.revolutions, settings=_settings_from_args(args), out_dir=args.out,
+                             progress=not args.no_progress)
+    print(f"wrote {args.out}/core_models.json, .md, .png in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+    for r in study["runs"]:
+        size = "" if r["core_over_chord"] is None else f" r_c0/c={r['core_over_chord']:g}"
+        print(f"{r['collective_deg']:5.1f} deg  {r['model']:6s} {r['core']:10s}{size:14s} C_T {r['CT']:.5f}  "
+              f"FM {r['FM']:.3f}  {r['wall_time_s']:6.0f} s{'  (transient)' if r['transient'] else ''}")
+    return 0
+
+
 def cmd_bench(args):
     from .bench import run_benchmarks
 
@@ -366,6 +385,24 @@ def build_parser() -> argparse.ArgumentParser:
     cl.add_argument("--plot", metavar="FILE.png", help="C_T and C_P against climb ratio, every model")
     cl.add_argument("--no-progress", action="store_true")
     cl.set_defaults(func=cmd_climb)
+
+    st = sub.add_parser("study", help="the thesis's study: the panel wake under each core model beside the "
+                                      "vorton wake (C_T histories, C_T, C_Q, FM, tip-vortex paths, wall time)")
+    st.add_argument("name", choices=("core-models",))
+    st.add_argument("--rotor", default="caradonna-tung")
+    st.add_argument("--out", default="study-core-models", metavar="DIR", help="where the JSON, markdown and PNG go")
+    st.add_argument("--collectives", default="5,8,12")
+    st.add_argument("--cores", default="lamb-oseen,scully,vatistas")
+    st.add_argument("--core-sizes", default="bound", metavar="R_C0_OVER_CHORD,...",
+                    help="initial wake cores over the tip chord ('bound': the bound filaments' core)")
+    st.add_argument("--revolutions", type=float, default=10.0)
+    st.add_argument("--dpsi", type=float, default=10.0)
+    st.add_argument("--n-spanwise", type=int, default=12)
+    st.add_argument("--n-chordwise", type=int, default=4)
+    st.add_argument("--cd0", type=float, default=0.0)
+    st.add_argument("--precision", choices=PRECISIONS, default=None)
+    st.add_argument("--no-progress", action="store_true")
+    st.set_defaults(func=cmd_study)
 
     f = sub.add_parser("fidelity", help="each fidelity preset against the solver at its defaults: C_T, ground "
                                         "effect, collective slope, sink-rate response, env steps/s")

@@ -1,8 +1,11 @@
-"""Parameter studies built on the solver: the in-ground-effect sweep, the climb sweep."""
+"""Parameter studies built on the solver: the in-ground-effect sweep, the climb sweep, the wake
+models under each core model (the thesis's study)."""
 
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
+from pathlib import Path
 
 import numpy as np
 
@@ -170,4 +173,119 @@ def plot_climb(sweep: dict, path) -> None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(f"{sweep['rotor']}: axial climb at {sweep['collective_deg']:g} deg collective")
+    save_figure(fig, path)
+
+
+CORE_MODELS = ("lamb-oseen", "scully", "vatistas")
+
+
+def _revolution_means(ct_history, steps_per_rev: int) -> list[float]:
+    ct = np.asarray(ct_history)
+    n = ct.shape[0] // steps_per_rev
+    return [float(v) for v in ct[: n * steps_per_rev].reshape(n, steps_per_rev).mean(axis=1)]
+
+
+def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, core_sizes=(None,),
+                     revolutions: float = 10.0, settings=None, out_dir=None, progress: bool = False) -> dict:
+    """The thesis's study of the wake models (its Tables 4.2-4.7): the panel wake under each
+    core model and initial core size, and the vorton wake, at each collective.
+
+    Per run: C_T of every revolution (the convergence history), C_T, C_Q and FM of the
+    last revolution (flagged `transient` when it had not settled), the tip-vortex path and
+    the wall time. core_sizes: initial cores over the tip chord (None: the bound filaments'
+    core; the panel wake grows it with age). With out_dir, the study is written there after
+    every run (core_models.json, so an interrupted study keeps what it computed) and at the
+    end as core_models.md and core_models.png."""
+    from .solver.settings import SolverSettings
+
+    base = settings if settings is not None else SolverSettings()
+    collectives = [float(c) for c in collectives]
+    cores = list(cores)
+    for c in cores:
+        _checks.choice("core", c, CORE_MODELS)
+    sizes = [None if s is None else _checks.in_range("core_size", s, 1e-4, 1.0) for s in core_sizes]
+    if not collectives or not cores or not sizes:
+        raise ValueError("the study needs at least one collective, one core model and one core size")
+    for c in collectives:
+        Simulation._check_collective(c)
+    cases = [("panel", core, size) for core in cores for size in sizes] + [("vorton", base.ring_core_model, None)]
+    study = {"rotor": rotor.name, "revolutions": float(revolutions), "collectives_deg": collectives,
+             "settings": asdict(base), "runs": []}
+    for theta in collectives:
+        for model, core, size in cases:
+            st = base.with_(wake_model=model, ring_core_model=core, wake_core_over_chord=size)
+            sim = Simulation(rotor, theta, st)
+            res = sim.run(revolutions, progress=progress)
+            study["runs"].append({
+                "model": model, "core": core, "core_over_chord": size, "collective_deg": theta,
+                "CT_revolutions": _revolution_means(res.CT_history, sim.steps_per_revolution),
+                "CT": res.CT, "CQ": res.CQ, "FM": res.FM, "transient": res.transient,
+                "tip_vortex": res.tip_vortex, "n_particles": res.n_particles, "wall_time_s": res.wall_time_s})
+            if out_dir is not None:
+                from .io.files import write_json
+
+                write_json(Path(out_dir) / "core_models.json", study)
+    if out_dir is not None:
+        write_study_markdown(study, Path(out_dir) / "core_models.md")
+        plot_core_models(study, Path(out_dir) / "core_models.png")
+    return study
+
+
+def _case_name(run) -> str:
+    if run["model"] == "vorton":
+        return "vorton"
+    size = "bound core" if run["core_over_chord"] is None else f"r_c0 = {run['core_over_chord']:g} c"
+    return f"panel, {run['core']}, {size}"
+
+
+def write_study_markdown(study: dict, path) -> None:
+    """The study's tables: per collective, C_T of every revolution per case (the thesis's
+    Tables 4.2-4.4), then C_T, C_Q, FM and wall time (Tables 4.5-4.7); atomically."""
+    from .io.files import atomic_path
+
+    lines = [f"# Wake models: {study['rotor']}, {study['revolutions']:g} revolutions per run", ""]
+    for theta in study["collectives_deg"]:
+        runs = [r for r in study["runs"] if r["collective_deg"] == theta]
+        if not runs:
+            continue
+        n = max(len(r["CT_revolutions"]) for r in runs)
+        lines += [f"## Collective {theta:g} deg", "", "C_T per revolution:", "",
+                  "| case | " + " | ".join(str(i + 1) for i in range(n)) + " |",
+                  "|---|" + "---|" * n]
+        for r in runs:
+            lines.append(f"| {_case_name(r)} | " + " | ".join(f"{v:.5f}" for v in r["CT_revolutions"]) + " |")
+        lines += ["", "| case | C_T | C_Q | FM | wall time (s) | note |", "|---|---|---|---|---|---|"]
+        for r in runs:
+            lines.append(f"| {_case_name(r)} | {r['CT']:.5f} | {r['CQ']:.6f} | {r['FM']:.3f} | "
+                         f"{r['wall_time_s']:.0f} | {'transient' if r['transient'] else ''} |")
+        lines.append("")
+    with atomic_path(path) as tmp:
+        with open(tmp, "w") as fh:
+            fh.write("\n".join(lines))
+
+
+def plot_core_models(study: dict, path) -> None:
+    """PNG: C_T per revolution and the tip-vortex descent per case, one row per collective."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    thetas = study["collectives_deg"]
+    fig, axes = plt.subplots(len(thetas), 2, figsize=(11, 3.6 * len(thetas)), squeeze=False)
+    for (a1, a2), theta in zip(axes, thetas):
+        for r in (r for r in study["runs"] if r["collective_deg"] == theta):
+            ct = r["CT_revolutions"]
+            a1.plot(range(1, len(ct) + 1), ct, "o-", ms=3, label=_case_name(r))
+            tv = r["tip_vortex"]
+            a2.plot(tv["wake_age_deg"], tv["z_over_R"], "-", label=_case_name(r))
+        a1.set_title(f"{theta:g} deg: C_T per revolution")
+        a1.set_xlabel("revolution")
+        a2.set_title(f"{theta:g} deg: tip-vortex descent")
+        a2.set_xlabel("wake age (deg)")
+        a2.set_ylabel("z/R below the rotor")
+        a2.set_xlim(0, 720)
+        for ax in (a1, a2):
+            ax.grid(alpha=0.3)
+        a1.legend(fontsize=7)
     save_figure(fig, path)

@@ -154,3 +154,23 @@ def test_climb_command_json_plot_and_the_trend(capsys, tmp_path):
     assert png.stat().st_size > 1000
     assert main(["climb", "--collective", "5", "--climb-ratios", "0.1", "--no-progress"]) == 2  # no thrust left
     assert "climb_inflow" in capsys.readouterr().err
+
+
+def test_study_core_models_writes_its_tables_and_figure(capsys, tmp_path):
+    out = tmp_path / "study"
+    args = ["study", "core-models", "--out", str(out), "--collectives", "8", "--cores", "scully,vatistas",
+            "--core-sizes", "bound,0.05", "--revolutions", "1", "--dpsi", "30", "--n-spanwise", "4",
+            "--n-chordwise", "1", "--no-progress"]
+    assert main(args) == 0
+    d = json.loads((out / "core_models.json").read_text())
+    cases = [(r["model"], r["core"], r["core_over_chord"]) for r in d["runs"]]
+    assert cases == [("panel", "scully", None), ("panel", "scully", 0.05), ("panel", "vatistas", None),
+                     ("panel", "vatistas", 0.05), ("vorton", "vatistas", None)]
+    assert all(len(r["CT_revolutions"]) == 1 and r["wall_time_s"] > 0 and r["tip_vortex"]["z_over_R"]
+               for r in d["runs"])
+    assert all(r["transient"] for r in d["runs"])  # one revolution: inside the start-up ramp
+    table = (out / "core_models.md").read_text()
+    assert "## Collective 8 deg" in table and "panel, scully, r_c0 = 0.05 c" in table
+    assert (out / "core_models.png").stat().st_size > 1000
+    assert main(["study", "core-models", "--out", str(out), "--cores", "rankine", "--no-progress"]) == 2
+    assert "core" in capsys.readouterr().err

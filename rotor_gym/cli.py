@@ -137,6 +137,22 @@ def _hover_prescribed(args, rotor):
     return 0 if result.converged else EXIT_DIVERGED
 
 
+def _plot_and_json(args, result: dict, plot) -> bool:
+    """Write the --plot figure of a study's result and, with --json, print the result as
+    one JSON object with the command, the machine and the source commit; True if printed."""
+    if args.plot:
+        plot(result, args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+    if not args.json:
+        return False
+    from .bench import machine, source_revision
+    from .solver.result import _finite_or_none
+
+    result.update({"command": "rotor-gym " + " ".join(args.argv), "machine": machine(), **source_revision()})
+    print(json.dumps(_finite_or_none(result), allow_nan=False))
+    return True
+
+
 def cmd_compare(args):
     from .compare import compare_models, plot_compare
     from .geometry.presets import get_rotor
@@ -147,16 +163,8 @@ def cmd_compare(args):
     table = compare_models(get_rotor(args.rotor), collectives, models, heights=heights, revolutions=args.revolutions,
                            settings=_settings_from_args(args),
                            progress=None if args.no_progress else (lambda msg: print(msg, file=sys.stderr)))
-    if args.plot:
-        plot_compare(table, args.plot)
-        print(f"wrote {args.plot}", file=sys.stderr)
-    if args.json:
-        from .bench import machine, source_revision
-        from .solver.result import _finite_or_none
-
-        table.update({"command": "rotor-gym " + " ".join(args.argv),
-                      "revolutions": args.revolutions, "machine": machine(), **source_revision()})
-        print(json.dumps(_finite_or_none(table), allow_nan=False))
+    table["revolutions"] = args.revolutions
+    if _plot_and_json(args, table, plot_compare):
         return 0
     names = list(table["models"])
     print(f"{table['rotor']}: C_T by model")
@@ -185,13 +193,7 @@ def cmd_ground_effect(args):
     sweep = ground_effect_sweep(get_rotor(args.rotor), heights, collective_deg=args.collective,
                                 thrust_coefficient=args.thrust_coefficient, settings=_settings_from_args(args),
                                 revolutions=args.revolutions, progress=not args.no_progress)
-    if args.plot:
-        plot_ground_effect(sweep, args.plot)
-        print(f"wrote {args.plot}", file=sys.stderr)
-    if args.json:
-        from .solver.result import _finite_or_none
-
-        print(json.dumps(_finite_or_none(sweep), allow_nan=False))
+    if _plot_and_json(args, sweep, plot_ground_effect):
         return 0
     ratio = "T_IGE_over_T_OGE" if sweep["mode"] == "fixed_collective" else "P_IGE_over_P_OGE"
     print(f"{sweep['rotor']}, {sweep['mode']}, OGE C_T {sweep['oge']['CT']:.6f}, C_P {sweep['oge']['CP']:.7f}")
@@ -208,13 +210,7 @@ def cmd_climb(args):
     sweep = climb_sweep(get_rotor(args.rotor), _numbers("climb-ratios", args.climb_ratios),
                         collective_deg=args.collective, settings=_settings_from_args(args),
                         revolutions=args.revolutions, progress=not args.no_progress)
-    if args.plot:
-        plot_climb(sweep, args.plot)
-        print(f"wrote {args.plot}", file=sys.stderr)
-    if args.json:
-        from .solver.result import _finite_or_none
-
-        print(json.dumps(_finite_or_none(sweep), allow_nan=False))
+    if _plot_and_json(args, sweep, plot_climb):
         return 0
     print(f"{sweep['rotor']}, axial climb at {sweep['collective_deg']:g} deg collective")
     print(f"{'Vc/(OR)':>8} {'C_T':>10} {'C_P':>11} {'BEMT C_T':>10} {'BEMT C_P':>11} {'momentum C_T':>12} "

@@ -36,6 +36,8 @@ def _settings_from_args(args):
         kw["ring_core_model"] = args.core
     if getattr(args, "core_size", None) is not None:
         kw["wake_core_over_chord"] = args.core_size
+    if getattr(args, "wake_age", None) is not None:
+        kw["max_wake_age_revs"] = args.wake_age
     return SolverSettings(**kw)
 
 
@@ -334,6 +336,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="vorton (or free): the free vortex-particle wake; panel: the free vortex-ring wake over "
                         "the whole wake age; prescribed: Landgrebe's hover wake, converged on thrust (hover out "
                         "of ground effect only)")
+    h.add_argument("--wake-age", type=float, default=None, metavar="REVS",
+                   help="wake age at which the free wake ends, revolutions (default 8; faded over the last)")
     h.add_argument("--core", choices=("lamb-oseen", "scully", "vatistas"), default=None,
                    help="core model of the vortex filaments (default: vatistas, n = 2)")
     h.add_argument("--core-size", type=float, default=None, metavar="R_C0_OVER_CHORD",

@@ -174,3 +174,13 @@ def test_study_core_models_writes_its_tables_and_figure(capsys, tmp_path):
     assert (out / "core_models.png").stat().st_size > 1000
     assert main(["study", "core-models", "--out", str(out), "--cores", "rankine", "--no-progress"]) == 2
     assert "core" in capsys.readouterr().err
+
+
+def test_hover_wake_options_reach_the_solver(capsys):
+    assert main(["hover", *QUICK, "--wake-age", "1.5", "--integrator", "ab2", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["settings"]["max_wake_age_revs"] == 1.5 and d["settings"]["integrator"] == "ab2"
+    assert main(["hover", *QUICK, "--wake", "panel", "--core", "scully", "--core-size", "0.05", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["n_particles"] == 0 and d["settings"]["wake_model"] == "panel"
+    assert d["settings"]["ring_core_model"] == "scully" and d["settings"]["wake_core_over_chord"] == 0.05

@@ -93,7 +93,7 @@ def cmd_hover(args):
         paths = write_vtk(sim, args.vtk)
         print("wrote " + ", ".join(str(p) for p in paths), file=sys.stderr)
     if args.json:
-        print(json.dumps(result.to_dict(), allow_nan=False))
+        print(json.dumps({**result.to_dict(), **_provenance(args)}, allow_nan=False))
         return 0
     print(f"rotor            {result.rotor}")
     print(f"collective       {result.collective_deg:g} deg, {result.revolutions:g} revolutions, dpsi {result.dpsi_deg:g} deg")
@@ -147,12 +147,19 @@ def _plot_and_json(args, result: dict, plot) -> bool:
         print(f"wrote {args.plot}", file=sys.stderr)
     if not args.json:
         return False
-    from .bench import machine, source_revision
     from .solver.result import _finite_or_none
 
-    result.update({"command": "rotor-gym " + " ".join(args.argv), "machine": machine(), **source_revision()})
+    result.update(_provenance(args))
     print(json.dumps(_finite_or_none(result), allow_nan=False))
     return True
+
+
+def _provenance(args) -> dict:
+    """What a result of record carries: the command, the machine, the source commit (and
+    whether the tree was dirty)."""
+    from .bench import machine, source_revision
+
+    return {"command": "rotor-gym " + " ".join(args.argv), "machine": machine(), **source_revision()}
 
 
 def cmd_compare(args):

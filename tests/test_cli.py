@@ -180,6 +180,8 @@ def test_hover_wake_options_reach_the_solver(capsys):
     assert main(["hover", *QUICK, "--wake-age", "1.5", "--integrator", "ab2", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["settings"]["max_wake_age_revs"] == 1.5 and d["settings"]["integrator"] == "ab2"
+    assert d["command"].startswith("rotor-gym hover") and "--wake-age 1.5" in d["command"]  # its provenance
+    assert "git_commit" in d and "machine" in d
     assert main(["hover", *QUICK, "--wake", "panel", "--core", "scully", "--core-size", "0.05", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["n_particles"] == 0 and d["settings"]["wake_model"] == "panel"

@@ -14,7 +14,6 @@ the arrays of a state that the step returns are never written by a later step.
 from __future__ import annotations
 
 import copy
-import dataclasses
 from dataclasses import dataclass, fields
 from typing import NamedTuple
 
@@ -52,7 +51,7 @@ class ParticleArrays(NamedTuple):
 
     def select(self, keep: np.ndarray) -> "ParticleArrays":
         """The particles where keep (a boolean mask) is True, in their order."""
-        return ParticleArrays(*(np.ascontiguousarray(a[..., keep]) for a in self))
+        return ParticleArrays(*(np.compress(keep, a, axis=-1) for a in self))
 
     def append(self, others) -> "ParticleArrays":
         """These particles followed by those of each ParticleArrays in `others`."""
@@ -105,8 +104,17 @@ class SolverState:
         return copy.deepcopy(self)
 
     def replace(self, **changes) -> "SolverState":
-        """A new state with the given fields changed (the others shared with this one)."""
-        return dataclasses.replace(self, **changes)
+        """A new state with the given fields changed (the others shared with this one).
+
+        A shallow copy with the fields set: dataclasses.replace runs __init__ over every
+        field, which cost the environment's step 0.4 ms (four calls a step)."""
+        unknown = set(changes) - _FIELD_NAMES
+        if unknown:
+            raise TypeError(f"SolverState has no field(s) {sorted(unknown)}")
+        new = copy.copy(self)
+        for k, v in changes.items():
+            object.__setattr__(new, k, v)
+        return new
 
     @property
     def particles(self) -> ParticleArrays:
@@ -119,3 +127,6 @@ class SolverState:
     def n_particles(self) -> int:
         """Stored particles (with blade symmetry, those of blade 0 alone)."""
         return int(self.p_sigma.shape[0])
+
+
+_FIELD_NAMES = frozenset(SolverState.names())

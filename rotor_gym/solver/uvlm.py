@@ -37,12 +37,13 @@ from ..wake.convection import (INTEGRATORS, adams_bashforth_velocity, checked_sp
 from ..wake.cores import grown_core
 from ..wake.dynamics import fade_weights, prune, relaxation_per_step, stretch_and_relax
 from ..wake.merge import merge_particles
+from ..wake.particles import ParticleArrays
 from ..wake.rings import BufferRows, grid_circulation, grid_geometry, grid_segments, ring_corners, shed_and_convert
 from .loads import Loads, blade_loads
 from .profile import PhaseClock
 from .result import run_simulation
 from .settings import COLLECTIVE_LIMIT_DEG, SolverSettings
-from .state import ParticleArrays, SolverState
+from .state import SolverState
 
 
 class Sources(NamedTuple):

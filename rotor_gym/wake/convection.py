@@ -75,11 +75,6 @@ INTEGRATORS = {"euler": 1, "ab2": 2, "ab3": 3}
 ADAMS_BASHFORTH = {1: (1.0,), 2: (1.5, -0.5), 3: (23.0 / 12.0, -16.0 / 12.0, 5.0 / 12.0)}
 
 
-def history_length(integrator: str) -> int:
-    """How many past velocities the integrator keeps (0 for explicit Euler)."""
-    return INTEGRATORS[integrator] - 1
-
-
 def adams_bashforth_velocity(u, history, steps, order: int):
     """The velocity that moves each element this step: sum_j c_j u_{n-j}.
 

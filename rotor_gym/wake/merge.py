@@ -65,7 +65,7 @@ def _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, s
 
 
 def merge_particles(step_index: int, steps_per_rev: int, merge_age_revs: float, merge_steps: int, p):
-    """Merge the groups of particles p (a ParticleArrays, solver/state.py) that have just
+    """Merge the groups of particles p (a ParticleArrays, wake/particles.py) that have just
     become old enough: (the particles after merging, the number removed).
 
     Particles already the result of a merge (p.merged) stay as they are. Particles keep

@@ -26,6 +26,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .particles import ParticleArrays
+
 
 def grid_geometry(nodes: np.ndarray):
     """End points of the unique segments of a ring grid of nodes (n_rows+1, n_cols+1, 3):
@@ -144,8 +146,9 @@ class BufferRows(NamedTuple):
     conversion.
 
     nodes: (nw, rows, strips + 1, 3), row 0 the newest (its upstream edge is the trailing
-    edge, which is not stored); gamma: (nw, rows, strips); birth: (rows,); closing_gamma, last_converted_gamma: (nw, strips);
-    has_converted: whether a row has been converted (the closing filaments exist)."""
+    edge, which is not stored); gamma: (nw, rows, strips); birth: (rows,); closing_gamma,
+    last_converted_gamma: (nw, strips); has_converted: whether a row has been converted
+    (the closing filaments exist)."""
 
     nodes: np.ndarray
     gamma: np.ndarray
@@ -167,8 +170,6 @@ def shed_and_convert(rows: BufferRows, te_nodes: np.ndarray, te_gamma: np.ndarra
     a list of ParticleArrays (solver/state.py; with `history_length` past velocities, none
     known yet), one per converted row and blade, in that order. Nothing is written in
     place."""
-    from ..solver.state import ParticleArrays
-
     nodes = np.concatenate([te_nodes[:, None], rows.nodes], axis=1)
     gamma = np.concatenate([te_gamma[:, None], rows.gamma], axis=1)
     birth = np.concatenate([[step], rows.birth])

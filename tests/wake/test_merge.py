@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from rotor_gym import Simulation, SolverSettings, get_rotor
-from rotor_gym.solver.state import ParticleArrays
+from rotor_gym.wake.particles import ParticleArrays
 from rotor_gym.wake.merge import merge_particles
 
 

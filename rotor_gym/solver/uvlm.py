@@ -600,27 +600,15 @@ class Simulation:
                                particle_span=st.p_span)
         v_ref = max(self.omega * self.R, float(np.linalg.norm(st.freestream)), 1e-12)
         speed = checked_speed(vn, vp, v_ref, s.max_speed_over_tip, n)
-        h, n_te = self.n_history, nw * (self.nsw + 1)
-        if h:
-            # the trailing-edge nodes are new; a buffer row shed at step b has n - b velocities
-            node_hist = np.concatenate([np.zeros((h, n_te, 3)), st.wake_node_history.reshape(h, -1, 3)], axis=1)
-            row_steps = np.minimum(n - st.wake_birth, h)
-            node_steps = np.concatenate([np.zeros(n_te, dtype=np.int64),
-                                         np.broadcast_to(row_steps[None, :, None], st.wake_nodes.shape[:3]).ravel()])
-            vn_move = adams_bashforth_velocity(vn.T, node_hist.transpose(0, 2, 1), node_steps, self.order).T
-            vp_move = adams_bashforth_velocity(vp, st.p_u_history, st.p_history_steps, self.order)
-            node_hist = pushed_history(vn, node_hist, h)
-            p_hist = pushed_history(vp, st.p_u_history, h)
-            p_steps = np.minimum(st.p_history_steps + 1, h).astype(np.int32)
-        else:
-            vn_move, vp_move, p_hist, p_steps = vn, vp, st.p_u_history, st.p_history_steps
-        new_nodes, p_pos = displaced(nodes, vn_move, st.p_pos, vp_move, self.dt, n)
+        n_te = nw * (self.nsw + 1)
+        new_nodes, p_pos, node_hist, p_hist, p_steps = self._move(st, nodes, vn, vp, n_te)
         p_alpha = st.p_alpha
         if grad is not None:
             # The gradient holds each particle's own term, a rotation about its strength
             # that adds nothing to the rate but damps the Cayley increment across it;
             # without it the 8 deg default run diverged at step 712 (docs/wake.md).
-            p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching, relaxation_per_step(s.relaxation, self.dt, self.omega), n)
+            p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching,
+                                        relaxation_per_step(s.relaxation, self.dt, self.omega), n)
         clock.mark("convection, stretching, relaxation")
 
         # --- 5. shed, convert, merge, prune, advance
@@ -628,14 +616,12 @@ class Simulation:
             BufferRows(new_nodes[n_te:].reshape(nw, -1, self.nsw + 1, 3), st.wake_gamma, st.wake_birth,
                        st.closing_gamma, st.last_converted_gamma, st.has_converted),
             new_nodes[:n_te].reshape(nw, self.nsw + 1, 3), self._gamma_ext(gamma)[:nw, -1], n, self.buffer_rows,
-            s.particle_overlap, s.max_particles_per_ring, self.n_hub, h, convert=not self.panel)
-        n_rows = rows.nodes.shape[1]
-        if h:
-            # the nodes' histories follow them: the trailing edge's becomes row 0's
-            node_hist = np.concatenate([node_hist[:, :n_te].reshape(h, nw, 1, self.nsw + 1, 3),
-                                        node_hist[:, n_te:].reshape(h, nw, -1, self.nsw + 1, 3)], axis=2)[:, :, :n_rows]
-        else:
-            node_hist = np.zeros((0, nw, n_rows, self.nsw + 1, 3))
+            s.particle_overlap, s.max_particles_per_ring, self.n_hub, self.n_history, convert=not self.panel)
+        # the nodes' velocity histories follow them: the trailing edge's becomes row 0's
+        h = self.n_history
+        node_hist = np.concatenate([node_hist[:, :n_te].reshape(h, nw, 1, self.nsw + 1, 3),
+                                    node_hist[:, n_te:].reshape(h, nw, st.wake_nodes.shape[1], self.nsw + 1, 3)],
+                                   axis=2)[:, :, :rows.nodes.shape[1]]
         p = st.particles._replace(pos=p_pos, alpha=p_alpha, u_history=p_hist, history_steps=p_steps)
         if born:
             p = p.append(born)
@@ -659,6 +645,26 @@ class Simulation:
             wake_node_history=node_hist, n_pruned=n_pruned,
             n_ground_removed=n_ground, n_merged=n_merged, max_speed_over_tip=max(st.max_speed_over_tip, speed))
         return new, loads
+
+    def _move(self, st: SolverState, nodes, vn, vp, n_te: int):
+        """Move the wake's nodes (M, 3; the first n_te at the trailing edge) and particles with
+        their velocities vn, vp by the settings' integrator: (nodes, particle positions, and the
+        velocity histories after the step: the nodes' (h, M, 3), the particles' (h, 3, N) and
+        how many steps of it each particle has)."""
+        h = self.n_history
+        if not h:
+            new_nodes, p_pos = displaced(nodes, vn, st.p_pos, vp, self.dt, st.step_index)
+            return new_nodes, p_pos, np.zeros((0,) + nodes.shape), st.p_u_history, st.p_history_steps
+        # the trailing-edge nodes are new; a buffer row shed at step b has n - b velocities
+        node_hist = np.concatenate([np.zeros((h, n_te, 3)), st.wake_node_history.reshape(h, -1, 3)], axis=1)
+        row_steps = np.minimum(st.step_index - st.wake_birth, h)
+        node_steps = np.concatenate([np.zeros(n_te, dtype=np.int64),
+                                     np.broadcast_to(row_steps[None, :, None], st.wake_nodes.shape[:3]).ravel()])
+        vn_move = adams_bashforth_velocity(vn.T, node_hist.transpose(0, 2, 1), node_steps, self.order).T
+        vp_move = adams_bashforth_velocity(vp, st.p_u_history, st.p_history_steps, self.order)
+        new_nodes, p_pos = displaced(nodes, vn_move, st.p_pos, vp_move, self.dt, st.step_index)
+        return (new_nodes, p_pos, pushed_history(vn, node_hist, h), pushed_history(vp, st.p_u_history, h),
+                np.minimum(st.p_history_steps + 1, h).astype(np.int32))
 
     def _filament_particles(self, segs):
         """Filament segments as particles (one per segment, at its midpoint, strength G l,

@@ -1,0 +1,78 @@
+"""Sensitivity of the converged hover C_T to one solver setting at a time (issue: the thesis's
+wake models and a wake that converges, item 2).
+
+    python benchmarks/sensitivity.py relaxation=0.15 relaxation=0.6 particle_overlap=2.0 \\
+        buffer_wake_age_deg=40 max_wake_age_revs=12 [--collective 8] [--revolutions 20]
+
+Each NAME=VALUE is one run of the Caradonna-Tung rotor at the solver defaults with that one
+setting changed (the defaults themselves with `defaults`); the converged figure is the mean
+of revolutions 11-20 with the scatter of the revolution means. Writes
+benchmarks/results/sensitivity_<collective>deg.json after every run (command, commit,
+machine, each run's settings, revolution means, wall time), so an interrupted study keeps
+what it computed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from rotor_gym.bench import machine, source_revision
+from rotor_gym.geometry.presets import get_rotor
+from rotor_gym.io.files import write_json
+from rotor_gym.solver.settings import SolverSettings
+from rotor_gym.solver.uvlm import Simulation
+
+
+def _change(text: str) -> dict:
+    if text == "defaults":
+        return {}
+    name, sep, value = text.partition("=")
+    if not sep or name not in SolverSettings.__dataclass_fields__:
+        raise SystemExit(f"sensitivity: {text!r} is not NAME=VALUE with NAME a SolverSettings field")
+    try:
+        parsed = ast.literal_eval(value)
+    except (ValueError, SyntaxError):
+        parsed = value
+    SolverSettings(**{name: parsed})  # refuses a bad value, naming the field
+    return {name: parsed}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("changes", nargs="+", help="NAME=VALUE (a SolverSettings field) or 'defaults'")
+    p.add_argument("--collective", type=float, default=8.0)
+    p.add_argument("--revolutions", type=float, default=20.0)
+    p.add_argument("--out", type=Path, default=None)
+    args = p.parse_args(argv)
+    changes = [_change(c) for c in args.changes]
+    out = args.out or Path(__file__).resolve().parent / "results" / f"sensitivity_{args.collective:g}deg.json"
+    record = {"command": "python benchmarks/sensitivity.py " + " ".join(argv if argv is not None else sys.argv[1:]),
+              "machine": machine(), **source_revision(), "collective_deg": args.collective,
+              "revolutions": args.revolutions, "runs": []}
+    for change in changes:
+        sim = Simulation(get_rotor("caradonna-tung"), args.collective, SolverSettings(**change))
+        res = sim.run(args.revolutions)
+        n = sim.steps_per_revolution
+        ct = np.asarray(res.CT_history)
+        revs = ct[: (ct.shape[0] // n) * n].reshape(-1, n).mean(axis=1)
+        late = revs[10:20]
+        record["runs"].append({
+            "change": change, "revolution_means": [float(v) for v in revs],
+            "CT_mean_11_20": float(late.mean()) if late.size else None,
+            "scatter_11_20": float(late.std() / late.mean()) if late.size else None,
+            "drift_16_20_vs_11_15": float(revs[15:20].mean() / revs[10:15].mean() - 1.0) if revs.size >= 20 else None,
+            "n_particles": res.n_particles, "max_particle_speed_over_tip": res.max_particle_speed_over_tip,
+            "wall_time_s": res.wall_time_s})
+        write_json(out, record)
+        last = record["runs"][-1]
+        print(f"{change or 'defaults'}: C_T 11-20 {last['CT_mean_11_20']}, {res.wall_time_s:.0f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -241,7 +241,7 @@ def cmd_study(args):
     study = core_model_study(get_rotor(args.rotor), collectives=_numbers("collectives", args.collectives),
                              cores=[c for c in args.cores.split(",") if c], core_sizes=sizes,
                              revolutions=args.revolutions, settings=_settings_from_args(args), out_dir=args.out,
-                             progress=not args.no_progress)
+                             progress=not args.no_progress, provenance=_provenance(args))
     print(f"wrote {args.out}/core_models.json, .md, .png in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
     for r in study["runs"]:
         size = "" if r["core_over_chord"] is None else f" r_c0/c={r['core_over_chord']:g}"

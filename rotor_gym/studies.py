@@ -186,7 +186,8 @@ def _revolution_means(ct_history, steps_per_rev: int) -> list[float]:
 
 
 def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, core_sizes=(None,),
-                     revolutions: float = 10.0, settings=None, out_dir=None, progress: bool = False) -> dict:
+                     revolutions: float = 10.0, settings=None, out_dir=None, progress: bool = False,
+                     provenance: dict | None = None) -> dict:
     """The thesis's study of the wake models (its Tables 4.2-4.7): the panel wake under each
     core model and initial core size, and the vorton wake, at each collective.
 
@@ -195,7 +196,8 @@ def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, 
     the wall time. core_sizes: initial cores over the tip chord (None: the bound filaments'
     core; the panel wake grows it with age). With out_dir, the study is written there after
     every run (core_models.json, so an interrupted study keeps what it computed) and at the
-    end as core_models.md and core_models.png."""
+    end as core_models.md and core_models.png. provenance (the command, commit, machine) is
+    stored with the study."""
     from .solver.settings import SolverSettings
 
     base = settings if settings is not None else SolverSettings()
@@ -210,7 +212,7 @@ def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, 
         Simulation._check_collective(c)
     cases = [("panel", core, size) for core in cores for size in sizes] + [("vorton", base.ring_core_model, None)]
     study = {"rotor": rotor.name, "revolutions": float(revolutions), "collectives_deg": collectives,
-             "settings": asdict(base), "runs": []}
+             "settings": asdict(base), **(provenance or {}), "runs": []}
     for theta in collectives:
         for model, core, size in cases:
             st = base.with_(wake_model=model, ring_core_model=core, wake_core_over_chord=size)

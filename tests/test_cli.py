@@ -169,6 +169,7 @@ def test_study_core_models_writes_its_tables_and_figure(capsys, tmp_path):
     assert all(len(r["CT_revolutions"]) == 1 and r["wall_time_s"] > 0 and r["tip_vortex"]["z_over_R"]
                for r in d["runs"])
     assert all(r["transient"] for r in d["runs"])  # one revolution: inside the start-up ramp
+    assert d["command"].startswith("rotor-gym study core-models") and "git_commit" in d
     table = (out / "core_models.md").read_text()
     assert "## Collective 8 deg" in table and "panel, scully, r_c0 = 0.05 c" in table
     assert (out / "core_models.png").stat().st_size > 1000

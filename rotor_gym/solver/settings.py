@@ -50,8 +50,8 @@ class SolverSettings:
         None: on in the panel wake, off in the vorton wake's buffer (its rows are a few
         steps old). a1 = 1e-4 is the order the thesis (after Leishman et al. 2002) and
         physics.md give; for the Caradonna-Tung rotor at 8 deg it grows the tip vortex's
-        core to about 4 % of the chord in one revolution, within the 3-10 % quoted for
-        measured tip vortices.
+        core to 4.5 % of the chord in one revolution (measured on the panel wake), within
+        the 3-10 % quoted for measured tip vortices.
     buffer_wake_age_deg = 20
         The newest wake rows stay vortex rings (filaments) for this wake age before turning
         into particles: the near wake that sets the tip loss stays a sharp sheet, and at

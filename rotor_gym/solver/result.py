@@ -11,6 +11,7 @@ import numpy as np
 from .. import _checks
 from ..errors import SolverDivergenceError
 from ..theory.momentum import figure_of_merit
+from .trim import ThrustTrim
 
 
 @dataclass
@@ -140,8 +141,6 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
     ramp_steps = int(round(ramp_revolutions * n_rev)) if sim.step_index == 0 else 0
     trim = None
     if thrust_coefficient is not None:
-        from .trim import ThrustTrim
-
         trim = ThrustTrim(thrust_coefficient, getattr(sim.rotor, "solidity", 0.1), sim.nb, n_rev)
     t0 = time.perf_counter()
     ct, cq, thrust, torque, power = [], [], [], [], []

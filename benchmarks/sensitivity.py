@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from rotor_gym.bench import machine, source_revision
+from rotor_gym.errors import SolverDivergenceError
 from rotor_gym.geometry.presets import get_rotor
 from rotor_gym.io.files import write_json
 from rotor_gym.solver.settings import SolverSettings
@@ -56,21 +57,29 @@ def main(argv=None) -> int:
               "revolutions": args.revolutions, "runs": []}
     for change in changes:
         sim = Simulation(get_rotor("caradonna-tung"), args.collective, SolverSettings(**change))
-        res = sim.run(args.revolutions)
         n = sim.steps_per_revolution
-        ct = np.asarray(res.CT_history)
+        try:
+            res = sim.run(args.revolutions)
+            ct, run = np.asarray(res.CT_history), {"n_particles": res.n_particles, "wall_time_s": res.wall_time_s,
+                                                   "max_particle_speed_over_tip": res.max_particle_speed_over_tip}
+        except SolverDivergenceError as exc:  # recorded with its history, and the study goes on
+            history = getattr(exc, "history", {})
+            ct = np.asarray(history.get("CT_history", []))
+            run = {"diverged": str(exc), "failed_step": history.get("failed_step"),
+                   "wall_time_s": history.get("wall_time_s")}
         revs = ct[: (ct.shape[0] // n) * n].reshape(-1, n).mean(axis=1)
+        complete = "diverged" not in run and revs.size >= 20
         late = revs[10:20]
         record["runs"].append({
             "change": change, "revolution_means": [float(v) for v in revs],
-            "CT_mean_11_20": float(late.mean()) if late.size else None,
-            "scatter_11_20": float(late.std() / late.mean()) if late.size else None,
-            "drift_16_20_vs_11_15": float(revs[15:20].mean() / revs[10:15].mean() - 1.0) if revs.size >= 20 else None,
-            "n_particles": res.n_particles, "max_particle_speed_over_tip": res.max_particle_speed_over_tip,
-            "wall_time_s": res.wall_time_s})
+            "CT_mean_11_20": float(late.mean()) if complete else None,
+            "scatter_11_20": float(late.std() / late.mean()) if complete else None,
+            "drift_16_20_vs_11_15": float(revs[15:20].mean() / revs[10:15].mean() - 1.0) if complete else None,
+            **run})
         write_json(out, record)
         last = record["runs"][-1]
-        print(f"{change or 'defaults'}: C_T 11-20 {last['CT_mean_11_20']}, {res.wall_time_s:.0f} s", flush=True)
+        print(f"{change or 'defaults'}: C_T 11-20 {last['CT_mean_11_20']}, {last.get('diverged', '')} "
+              f"{last['wall_time_s']:.0f} s", flush=True)
     return 0
 
 

@@ -310,6 +310,19 @@ def cmd_fidelity(args):
     return 0
 
 
+def _solver_arguments(p, revolutions_help: str = "rotor revolutions of each run") -> None:
+    """The solver settings every run-making command takes (see _settings_from_args)."""
+    p.add_argument("--revolutions", type=float, default=10.0, help=revolutions_help)
+    p.add_argument("--dpsi", type=float, default=10.0, help="azimuth step, deg")
+    p.add_argument("--n-spanwise", type=int, default=12, help="spanwise rings per blade")
+    p.add_argument("--n-chordwise", type=int, default=4, help="chordwise rings per blade")
+    p.add_argument("--cd0", type=float, default=0.0, help="uniform profile-drag coefficient (0: inviscid)")
+    p.add_argument("--precision", choices=PRECISIONS, default=None,
+                   help="particle-kernel arithmetic (default: float64, or the preset's with --fidelity)")
+    p.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None,
+                   help="time integrator of the wake's positions (default: euler, or the preset's)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rotor-gym", description="Free-wake vortex-lattice rotor solver (rotor_gym)")
     p.add_argument("--version", action="version", version=f"rotor_gym {__version__}")
@@ -322,16 +335,8 @@ def build_parser() -> argparse.ArgumentParser:
     h = sub.add_parser("hover", help="run a rotor in hover (or axial climb) and report its loads")
     h.add_argument("--rotor", default="caradonna-tung", help="preset name (see `rotor-gym rotors`)")
     h.add_argument("--collective", type=float, default=8.0, help="collective pitch at r/R = 0.75, deg, in [-30, 30]")
-    h.add_argument("--revolutions", type=float, default=10.0, help="rotor revolutions to run")
-    h.add_argument("--dpsi", type=float, default=10.0, help="azimuth step, deg")
-    h.add_argument("--n-spanwise", type=int, default=12, help="spanwise rings per blade")
-    h.add_argument("--n-chordwise", type=int, default=4, help="chordwise rings per blade")
+    _solver_arguments(h, "rotor revolutions to run")
     h.add_argument("--climb-velocity", type=float, default=0.0, help="axial climb velocity, m/s")
-    h.add_argument("--cd0", type=float, default=0.0, help="uniform profile-drag coefficient (0: inviscid)")
-    h.add_argument("--precision", choices=PRECISIONS, default=None,
-                   help="particle-kernel arithmetic (default: float64, or the preset's with --fidelity)")
-    h.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None,
-                   help="time integrator of the wake's positions (default: euler, or the preset's)")
     h.add_argument("--ramp-revolutions", type=float, default=1.0, help="start-up collective ramp, revolutions")
     h.add_argument("--height", type=float, default=None, metavar="Z_OVER_R",
                    help="hub height over the ground in rotor radii (omit: out of ground effect)")
@@ -362,13 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--heights", default="0.5,0.75,1,1.5,2,3", help="comma-separated z/R values")
     g.add_argument("--collective", type=float, default=8.0, help="fixed collective, deg (first guess when trimming)")
     g.add_argument("--thrust-coefficient", type=float, default=None, help="fixed thrust: trim every run to this C_T")
-    g.add_argument("--revolutions", type=float, default=10.0)
-    g.add_argument("--dpsi", type=float, default=10.0)
-    g.add_argument("--n-spanwise", type=int, default=12)
-    g.add_argument("--n-chordwise", type=int, default=4)
-    g.add_argument("--cd0", type=float, default=0.0)
-    g.add_argument("--precision", choices=PRECISIONS, default=None,
-                   help="particle-kernel arithmetic (default: float64, or the preset's with --fidelity)")
+    _solver_arguments(g)
     g.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     g.add_argument("--plot", metavar="FILE.png", help="write the ratio beside Cheeseman-Bennett and Hayden")
     g.add_argument("--no-progress", action="store_true")
@@ -381,13 +380,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="fixed collective, deg (high enough for thrust at every climb ratio)")
     cl.add_argument("--climb-ratios", default="0,0.02,0.04,0.06,0.08,0.1",
                     help="comma-separated V_c/(Omega R); hover (0) is always run")
-    cl.add_argument("--revolutions", type=float, default=10.0)
-    cl.add_argument("--dpsi", type=float, default=10.0)
-    cl.add_argument("--n-spanwise", type=int, default=12)
-    cl.add_argument("--n-chordwise", type=int, default=4)
-    cl.add_argument("--cd0", type=float, default=0.0)
-    cl.add_argument("--precision", choices=PRECISIONS, default=None)
-    cl.add_argument("--integrator", choices=tuple(INTEGRATORS), default=None)
+    _solver_arguments(cl)
     cl.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     cl.add_argument("--plot", metavar="FILE.png", help="C_T and C_P against climb ratio, every model")
     cl.add_argument("--no-progress", action="store_true")
@@ -402,12 +395,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--cores", default="lamb-oseen,scully,vatistas")
     st.add_argument("--core-sizes", default="bound", metavar="R_C0_OVER_CHORD,...",
                     help="initial wake cores over the tip chord ('bound': the bound filaments' core)")
-    st.add_argument("--revolutions", type=float, default=10.0)
-    st.add_argument("--dpsi", type=float, default=10.0)
-    st.add_argument("--n-spanwise", type=int, default=12)
-    st.add_argument("--n-chordwise", type=int, default=4)
-    st.add_argument("--cd0", type=float, default=0.0)
-    st.add_argument("--precision", choices=PRECISIONS, default=None)
+    _solver_arguments(st)
     st.add_argument("--no-progress", action="store_true")
     st.set_defaults(func=cmd_study)
 
@@ -430,12 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="comma-separated subset of momentum,bemt,prescribed,vorton")
     c.add_argument("--heights", default=None, metavar="Z_OVER_R,...",
                    help="also T_IGE/T_OGE at these hub heights: the vorton wake beside Cheeseman-Bennett")
-    c.add_argument("--revolutions", type=float, default=10.0, help="length of each vorton-wake run")
-    c.add_argument("--dpsi", type=float, default=10.0)
-    c.add_argument("--n-spanwise", type=int, default=12)
-    c.add_argument("--n-chordwise", type=int, default=4)
-    c.add_argument("--cd0", type=float, default=0.0)
-    c.add_argument("--precision", choices=PRECISIONS, default=None)
+    _solver_arguments(c, "length of each vorton-wake run")
     c.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     c.add_argument("--plot", metavar="FILE.png", help="C_T against collective, every model")
     c.add_argument("--no-progress", action="store_true")

@@ -27,6 +27,7 @@ from rotor_gym.geometry.presets import get_rotor
 from rotor_gym.io.files import write_json
 from rotor_gym.solver.settings import SolverSettings
 from rotor_gym.solver.uvlm import Simulation
+from rotor_gym.studies import revolution_means
 
 
 def _change(text: str) -> dict:
@@ -67,7 +68,7 @@ def main(argv=None) -> int:
             ct = np.asarray(history.get("CT_history", []))
             run = {"diverged": str(exc), "failed_step": history.get("failed_step"),
                    "wall_time_s": history.get("wall_time_s")}
-        revs = ct[: (ct.shape[0] // n) * n].reshape(-1, n).mean(axis=1)
+        revs = np.asarray(revolution_means(ct, n))
         complete = "diverged" not in run and revs.size >= 20
         late = revs[10:20]
         record["runs"].append({

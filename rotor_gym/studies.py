@@ -14,7 +14,7 @@ from .io.files import save_figure
 from .solver.uvlm import Simulation
 from .theory.bemt import bemt
 from .theory.ground_effect import cheeseman_bennett_power_ratio, cheeseman_bennett_thrust_ratio, hayden_power_ratio
-from .theory.momentum import uniform_inflow_thrust_coefficient
+from .theory.momentum import climb_induced_ratio, uniform_inflow_thrust_coefficient
 
 
 def _run(rotor, settings, revolutions, collective_deg, thrust_coefficient, height, progress):
@@ -133,7 +133,8 @@ def climb_sweep(rotor, climb_ratios, *, collective_deg: float = 12.0, settings=N
         b = bemt(rotor, collective_deg, climb_velocity_m_s=v * vt)
         ct_m = uniform_inflow_thrust_coefficient(rotor.solidity, theta, climb_inflow=v)
         # momentum theory's induced inflow at the run's thrust: lambda_i (lambda_c + lambda_i) = C_T / 2
-        lam_i = -0.5 * v + math.sqrt(0.25 * v * v + 0.5 * max(res.CT, 0.0))
+        lam_h = math.sqrt(0.5 * max(res.CT, 0.0))
+        lam_i = lam_h * climb_induced_ratio(v / lam_h) if lam_h > 0.0 else 0.0
         cp_ideal = res.CT * (v + lam_i)
         rows.append({"climb_ratio": v, "climb_velocity_m_s": v * vt, "CT": res.CT, "CP": res.CP,
                      "CP_ideal": cp_ideal, "ideal_over_actual_power": cp_ideal / res.CP if res.CP > 0 else None,
@@ -179,7 +180,8 @@ def plot_climb(sweep: dict, path) -> None:
 CORE_MODELS = ("lamb-oseen", "scully", "vatistas")
 
 
-def _revolution_means(ct_history, steps_per_rev: int) -> list[float]:
+def revolution_means(ct_history, steps_per_rev: int) -> list[float]:
+    """The mean C_T of every whole revolution of a history (a last partial one left out)."""
     ct = np.asarray(ct_history)
     n = ct.shape[0] // steps_per_rev
     return [float(v) for v in ct[: n * steps_per_rev].reshape(n, steps_per_rev).mean(axis=1)]
@@ -220,7 +222,7 @@ def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, 
             res = sim.run(revolutions, progress=progress)
             study["runs"].append({
                 "model": model, "core": core, "core_over_chord": size, "collective_deg": theta,
-                "CT_revolutions": _revolution_means(res.CT_history, sim.steps_per_revolution),
+                "CT_revolutions": revolution_means(res.CT_history, sim.steps_per_revolution),
                 "CT": res.CT, "CQ": res.CQ, "FM": res.FM, "transient": res.transient,
                 "tip_vortex": res.tip_vortex, "n_particles": res.n_particles, "wall_time_s": res.wall_time_s})
             if out_dir is not None:

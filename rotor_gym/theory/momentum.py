@@ -47,15 +47,11 @@ def uniform_inflow_thrust_coefficient(solidity: float, theta_75_rad: float, lift
     if not (math.isfinite(lam_c) and lam_c >= 0.0):
         raise ValueError(f"climb_inflow must be >= 0 (hover or axial climb), got {climb_inflow!r}")
     k = 0.5 * solidity * lift_slope
-    if lam_c == 0.0:
-        b = solidity * lift_slope / (4.0 * math.sqrt(2.0))
-        c = solidity * lift_slope * abs(theta_75_rad) / 6.0
-        x = 0.5 * (-b + math.sqrt(b * b + 4.0 * c))
-        return math.copysign(x * x, theta_75_rad)
-    limit = 2.0 * theta_75_rad / 3.0
-    if not lam_c < limit:
+    theta = abs(theta_75_rad) if lam_c == 0.0 else theta_75_rad  # hover: the mirror image below
+    limit = 2.0 * theta / 3.0
+    if lam_c > 0.0 and not lam_c < limit:
         raise ValueError(f"climb_inflow={lam_c!r} leaves no thrust at theta_0.75 = {theta_75_rad!r} rad; allowed: "
                          f"[0, {limit:.4g}) (the normal working state)")
     bq = 0.5 * k - 2.0 * lam_c
-    lam = (-bq + math.sqrt(bq * bq + 8.0 * k * theta_75_rad / 3.0)) / 4.0
-    return k * (theta_75_rad / 3.0 - 0.5 * lam)
+    lam = (-bq + math.sqrt(bq * bq + 8.0 * k * theta / 3.0)) / 4.0
+    return math.copysign(k * (theta / 3.0 - 0.5 * lam), theta_75_rad)

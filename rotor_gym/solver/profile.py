@@ -19,6 +19,7 @@ PHASES = (
     "loads",
     "filaments in the stretching gradient",
     "convection, stretching, relaxation",
+    "corrector (the flow at the predicted wake)",
     "shedding and conversion to particles",
     "pruning",
 )

@@ -71,10 +71,14 @@ class SolverSettings:
         3x slower per interaction here) and 'scully' (n = 1) are the alternatives.
     integrator = 'euler'
         Time integrator of the wake's positions (buffer nodes and particles): explicit Euler,
-        or Adams-Bashforth of order 2 ('ab2') or 3 ('ab3'), each node and particle keeping
+        Adams-Bashforth of order 2 ('ab2') or 3 ('ab3'), each node and particle keeping
         the velocities of its last steps; a new one starts with Euler and climbs to the
-        order its history allows (tests/wake/test_integrators.py shows the orders). The
-        strengths keep the stretching step below.
+        order its history allows (tests/wake/test_integrators.py shows the orders); or
+        'abm', the Adams-Bashforth-Moulton predictor-corrector of order 3 (AB3 predicts,
+        the whole flow is evaluated again at the predicted wake, with the blades a step on
+        and the circulation just solved, and Adams-Moulton 3 corrects; a new element's
+        first step is Heun's), which costs a second evaluation of the wake's velocity per
+        step. The strengths keep the stretching step below.
     stretching = 'transposed'
         The explicit rate conserves total particle strength exactly (physics.md sec. 3);
         the step is the Cayley map of the frozen gradient, which keeps a rotation a

@@ -32,8 +32,8 @@ from ..kernels.linalg import lu_factor, lu_solve
 from ..kernels.particles import particles_on_targets, with_images
 from ..kernels.summation import particle_sum
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
-from ..wake.convection import (INTEGRATORS, adams_bashforth_velocity, checked_speed, displaced, pushed_history,
-                               wake_velocity)
+from ..wake.convection import (INTEGRATORS, PREDICTOR_CORRECTOR, adams_bashforth_velocity, adams_moulton_velocity,
+                               checked_speed, displaced, pushed_history, wake_velocity)
 from ..wake.cores import grown_core
 from ..wake.dynamics import fade_weights, prune, relaxation_per_step, stretch_and_relax
 from ..wake.merge import merge_particles
@@ -130,6 +130,7 @@ class Simulation:
         self.n_vat = 1.0 if s.ring_core_model == "scully" else 2.0  # Scully is Vatistas n = 1
         self.order = INTEGRATORS[s.integrator]  # of the wake's time integrator
         self.n_history = self.order - 1  # past velocities each wake node and particle keeps
+        self.corrector = s.integrator in PREDICTOR_CORRECTOR  # evaluate the flow again at the predicted wake
         self._lattice_cache: dict = {}
 
         lat0 = self._local(collective_deg)
@@ -610,6 +611,11 @@ class Simulation:
             p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching,
                                         relaxation_per_step(s.relaxation, self.dt, self.omega), n)
         clock.mark("convection, stretching, relaxation")
+        if self.corrector:
+            pred = self.predicted_state(st, solved, new_nodes, p_pos, p_alpha)
+            new_nodes, p_pos, speed_pred = self._corrected(st, pred, nodes, new_nodes, vn, vp, n_te, v_ref)
+            speed = max(speed, speed_pred)
+            clock.mark("corrector (the flow at the predicted wake)")
 
         # --- 5. shed, convert, merge, prune, advance
         rows, born = shed_and_convert(
@@ -646,25 +652,85 @@ class Simulation:
             n_ground_removed=n_ground, n_merged=n_merged, max_speed_over_tip=max(st.max_speed_over_tip, speed))
         return new, loads
 
+    def _node_history(self, st: SolverState, n_te: int):
+        """The velocity histories of the nodes that move this step (the n_te trailing-edge
+        nodes, new, then the buffer's): ((h, M, 3), how many steps of it each node has (M,))."""
+        h = self.n_history
+        node_hist = np.concatenate([np.zeros((h, n_te, 3)), st.wake_node_history.reshape(h, -1, 3)], axis=1)
+        # a buffer row shed at step b has n - b velocities
+        row_steps = np.minimum(st.step_index - st.wake_birth, h)
+        node_steps = np.concatenate([np.zeros(n_te, dtype=np.int64),
+                                     np.broadcast_to(row_steps[None, :, None], st.wake_nodes.shape[:3]).ravel()])
+        return node_hist, node_steps
+
     def _move(self, st: SolverState, nodes, vn, vp, n_te: int):
         """Move the wake's nodes (M, 3; the first n_te at the trailing edge) and particles with
-        their velocities vn, vp by the settings' integrator: (nodes, particle positions, and the
-        velocity histories after the step: the nodes' (h, M, 3), the particles' (h, 3, N) and
-        how many steps of it each particle has)."""
+        their velocities vn, vp by the settings' integrator (its predictor, for 'abm'):
+        (nodes, particle positions, and the velocity histories after the step: the nodes'
+        (h, M, 3), the particles' (h, 3, N) and how many steps of it each particle has)."""
         h = self.n_history
         if not h:
             new_nodes, p_pos = displaced(nodes, vn, st.p_pos, vp, self.dt, st.step_index)
             return new_nodes, p_pos, np.zeros((0,) + nodes.shape), st.p_u_history, st.p_history_steps
-        # the trailing-edge nodes are new; a buffer row shed at step b has n - b velocities
-        node_hist = np.concatenate([np.zeros((h, n_te, 3)), st.wake_node_history.reshape(h, -1, 3)], axis=1)
-        row_steps = np.minimum(st.step_index - st.wake_birth, h)
-        node_steps = np.concatenate([np.zeros(n_te, dtype=np.int64),
-                                     np.broadcast_to(row_steps[None, :, None], st.wake_nodes.shape[:3]).ravel()])
+        node_hist, node_steps = self._node_history(st, n_te)
         vn_move = adams_bashforth_velocity(vn.T, node_hist.transpose(0, 2, 1), node_steps, self.order).T
         vp_move = adams_bashforth_velocity(vp, st.p_u_history, st.p_history_steps, self.order)
         new_nodes, p_pos = displaced(nodes, vn_move, st.p_pos, vp_move, self.dt, st.step_index)
         return (new_nodes, p_pos, pushed_history(vn, node_hist, h), pushed_history(vp, st.p_u_history, h),
                 np.minimum(st.p_history_steps + 1, h).astype(np.int32))
+
+    def predicted_state(self, st: SolverState, solved: SolverState, new_nodes, p_pos, p_alpha) -> SolverState:
+        """The state the predictor reaches from st: the blades a step on with the circulation
+        solved at st's time (solved.gamma), the buffer's nodes and the trailing edge's row
+        shed at new_nodes (trailing edge first, as _move returns them), every row kept (none
+        converted or dropped), the particles at p_pos with strengths p_alpha."""
+        nw, nsw = self.nw, self.nsw
+        n_te = nw * (nsw + 1)
+        rows, _ = shed_and_convert(
+            BufferRows(new_nodes[n_te:].reshape(nw, -1, nsw + 1, 3), st.wake_gamma, st.wake_birth,
+                       st.closing_gamma, st.last_converted_gamma, st.has_converted),
+            new_nodes[:n_te].reshape(nw, nsw + 1, 3), self._gamma_ext(solved.gamma)[:nw, -1], st.step_index,
+            st.wake_gamma.shape[1] + 1, self.settings.particle_overlap, self.settings.max_particles_per_ring,
+            self.n_hub, convert=False)
+        return solved.with_particles(
+            st.particles._replace(pos=p_pos, alpha=p_alpha), step_index=st.step_index + 1,
+            time_s=st.time_s + self.dt, azimuth_rad=st.azimuth_rad + self.omega * self.dt,
+            hub_z=st.hub_z + st.climb_velocity_m_s * self.dt, wake_nodes=rows.nodes, wake_gamma=rows.gamma,
+            wake_birth=rows.birth)
+
+    def _corrected(self, st: SolverState, pred: SolverState, nodes, pred_nodes, vn, vp, n_te: int, v_ref: float):
+        """The Adams-Moulton corrector: the wake's nodes (nodes: where they were, pred_nodes:
+        where the predictor put them, trailing edge first) and particles moved from st with
+        the velocity vn, vp at st's time and the velocity the whole flow of the predicted
+        state pred induces at their predicted positions. Returns (nodes, particle positions,
+        largest speed at the prediction over v_ref)."""
+        s = self.settings
+        n_nodes, n_part = pred_nodes.shape[0], pred.n_particles
+        targets = np.ascontiguousarray(np.concatenate([pred_nodes, pred.p_pos.T]))
+        tcore2 = np.zeros(targets.shape[0])
+        tcore2[n_nodes:] = 0.5 * pred.p_sigma**2
+        u = np.zeros_like(targets)
+        src = self.sources(pred)
+        self._segment_velocity(targets, src.wake_segments, u, tcore2)
+        self._segment_velocity(targets, (src.bound_x1, src.bound_x2, self._bound_circulation(pred.gamma)), u, tcore2)
+        if s.free_wake and n_part:
+            t = np.ascontiguousarray(targets.T)
+            up = np.zeros_like(t)
+            self._sum_particles(t, np.concatenate([np.full(n_nodes, -1.0), pred.p_sigma**2]), src.particle_pos,
+                                src.particle_alpha, src.particle_sigma2, src.particle_pos.shape[1], t.shape[1], up,
+                                np.zeros((9, 0)))
+            u += up.T
+        else:
+            self._particle_velocity(src, targets[:n_nodes], u[:n_nodes])
+        vn_pred, vp_pred = wake_velocity(u[:n_nodes], u[n_nodes:], pred.freestream, free_wake=s.free_wake,
+                                         hold_axis=self._hub_on_axis(pred), node_rows_shape=(self.nw, -1, self.nsw + 1),
+                                         particle_span=pred.p_span)
+        speed = checked_speed(vn_pred, vp_pred, v_ref, s.max_speed_over_tip, st.step_index)
+        node_hist, node_steps = self._node_history(st, n_te)
+        vn_move = adams_moulton_velocity(vn_pred.T, vn.T, node_hist.transpose(0, 2, 1), node_steps, self.order).T
+        vp_move = adams_moulton_velocity(np.asarray(vp_pred), vp, st.p_u_history, st.p_history_steps, self.order)
+        new_nodes, p_pos = displaced(nodes, vn_move, st.p_pos, vp_move, self.dt, st.step_index)
+        return new_nodes, p_pos, speed
 
     def _filament_particles(self, segs):
         """Filament segments as particles (one per segment, at its midpoint, strength G l,

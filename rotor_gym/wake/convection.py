@@ -3,7 +3,8 @@
 The solver's step (solver/uvlm.py) computes the velocity induced at every wake node and
 particle; these functions add the onset flow, hold the hub vortex on the shaft axis where
 symmetry puts it, refuse a diverging wake and move the nodes and particles by explicit
-Euler or Adams-Bashforth. They take arrays and return new ones.
+Euler, Adams-Bashforth, or an Adams-Bashforth-Moulton predictor-corrector. They take
+arrays and return new ones.
 """
 
 from __future__ import annotations
@@ -68,11 +69,17 @@ def displaced(nodes, vn, pos, vp, dt: float, step_index: int):
     return new_nodes, new_pos
 
 
-# Explicit multistep integrators of the wake's positions, dx/dt = u(x, t): the weights of
-# the velocities u_n, u_{n-1}, u_{n-2} in x_{n+1} = x_n + dt sum_j c_j u_{n-j} (Adams-Bashforth
-# of order 1 (explicit Euler), 2 and 3; Hairer, Norsett & Wanner, Solving ODEs I, sec. III.1).
-INTEGRATORS = {"euler": 1, "ab2": 2, "ab3": 3}
+# Multistep integrators of the wake's positions, dx/dt = u(x, t) (Hairer, Norsett & Wanner,
+# Solving ODEs I, sec. III.1). Adams-Bashforth of order p: the weights of u_n, u_{n-1}, ... in
+# x_{n+1} = x_n + dt sum_j c_j u_{n-j} (order 1 is explicit Euler). Adams-Moulton of order p:
+# the weights of u_{n+1}, u_n, u_{n-1}, ... in the same sum, u_{n+1} the velocity at the
+# predicted position. 'abm' is the predictor-corrector in PECE form: Adams-Bashforth 3
+# predicts, the flow is evaluated once more at the predicted wake, Adams-Moulton 3 corrects;
+# the velocity kept in the history is the one evaluated at the start of each step.
+INTEGRATORS = {"euler": 1, "ab2": 2, "ab3": 3, "abm": 3}
+PREDICTOR_CORRECTOR = frozenset({"abm"})
 ADAMS_BASHFORTH = {1: (1.0,), 2: (1.5, -0.5), 3: (23.0 / 12.0, -16.0 / 12.0, 5.0 / 12.0)}
+ADAMS_MOULTON = {2: (0.5, 0.5), 3: (5.0 / 12.0, 8.0 / 12.0, -1.0 / 12.0)}
 
 
 def adams_bashforth_velocity(u, history, steps, order: int):
@@ -93,6 +100,28 @@ def adams_bashforth_velocity(u, history, steps, order: int):
         v = c[0] * u
         for j in range(1, m + 1):
             v = v + c[j] * history[j - 1]
+        sel = k == m
+        out[..., sel] = v[..., sel]
+    return out
+
+
+def adams_moulton_velocity(u_pred, u, history, steps, order: int):
+    """The corrector's velocity, c_0 u_pred + c_1 u + sum_{j>=2} c_j u_{n-j+1}.
+
+    u_pred: the velocity at the predicted positions; u: the velocity now; history and steps
+    as in adams_bashforth_velocity. Each element takes the highest order up to `order` that
+    its history allows: a new element corrects with the trapezoidal rule (order 2), one
+    with one past velocity with Adams-Moulton 3."""
+    if order < 2:
+        raise ValueError(f"order must be at least 2 for a corrector, got {order}")
+    kmax = min(order - 2, history.shape[0])
+    k = np.minimum(steps, kmax)
+    out = np.empty_like(u)
+    for m in range(0, int(k.max(initial=0)) + 1):
+        c = ADAMS_MOULTON[m + 2]
+        v = c[0] * u_pred + c[1] * u
+        for j in range(2, m + 2):
+            v = v + c[j] * history[j - 2]
         sel = k == m
         out[..., sel] = v[..., sel]
     return out

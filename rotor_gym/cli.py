@@ -77,7 +77,8 @@ def cmd_hover(args):
                      height_over_R=args.height)
     try:
         result = sim.run(args.revolutions, ramp_revolutions=min(args.ramp_revolutions, args.revolutions),
-                         progress=not args.no_progress, thrust_coefficient=args.thrust_coefficient)
+                         progress=not args.no_progress, thrust_coefficient=args.thrust_coefficient,
+                         average_revolutions=args.average_revolutions)
     except SolverDivergenceError as exc:
         history = getattr(exc, "history", {})
         if args.json:
@@ -97,6 +98,8 @@ def cmd_hover(args):
         return 0
     print(f"rotor            {result.rotor}")
     print(f"collective       {result.collective_deg:g} deg, {result.revolutions:g} revolutions, dpsi {result.dpsi_deg:g} deg")
+    if result.average_revolutions != 1.0:
+        print(f"loads            means over the last {result.average_revolutions:g} revolutions")
     if result.height_over_R is not None:
         print(f"height           z/R = {result.height_over_R:g} above the ground")
     if result.thrust_coefficient_target is not None:
@@ -201,14 +204,24 @@ def cmd_ground_effect(args):
     heights = _numbers("heights", args.heights)
     sweep = ground_effect_sweep(get_rotor(args.rotor), heights, collective_deg=args.collective,
                                 thrust_coefficient=args.thrust_coefficient, settings=_settings_from_args(args),
-                                revolutions=args.revolutions, progress=not args.no_progress)
+                                revolutions=args.revolutions, average_revolutions=args.average_revolutions,
+                                jobs=args.jobs, progress=not args.no_progress)
     if _plot_and_json(args, sweep, plot_ground_effect):
         return 0
     ratio = "T_IGE_over_T_OGE" if sweep["mode"] == "fixed_collective" else "P_IGE_over_P_OGE"
-    print(f"{sweep['rotor']}, {sweep['mode']}, OGE C_T {sweep['oge']['CT']:.6f}, C_P {sweep['oge']['CP']:.7f}")
-    print(f"{'z/R':>6} {'C_T':>10} {'C_P':>11} {'collective':>10} {ratio:>18}")
+    trimmed = sweep["mode"] == "fixed_thrust"
+
+    def trim(row):
+        return f" {'yes' if row['trim_converged'] else 'NO':>14}" if trimmed else ""
+
+    print(f"{sweep['rotor']}, {sweep['mode']}, means of the last {sweep['average_revolutions']:g} of "
+          f"{sweep['revolutions']:g} revolutions")
+    print(f"{'z/R':>6} {'C_T':>10} {'C_P':>11} {'collective':>10} {ratio:>18}" + (f" {'trim converged':>14}" if trimmed else ""))
+    print(f"{'OGE':>6} {sweep['oge']['CT']:10.6f} {sweep['oge']['CP']:11.7f} {sweep['oge']['collective_deg']:10.3f} "
+          f"{'':>18}" + trim(sweep["oge"]))
     for row in sweep["heights"]:
-        print(f"{row['height_over_R']:6.2f} {row['CT']:10.6f} {row['CP']:11.7f} {row['collective_deg']:10.3f} {row[ratio]:18.4f}")
+        print(f"{row['height_over_R']:6.2f} {row['CT']:10.6f} {row['CP']:11.7f} {row['collective_deg']:10.3f} "
+              f"{row[ratio]:18.4f}" + trim(row))
     return 0
 
 
@@ -338,6 +351,9 @@ def build_parser() -> argparse.ArgumentParser:
     _solver_arguments(h, "rotor revolutions to run")
     h.add_argument("--climb-velocity", type=float, default=0.0, help="axial climb velocity, m/s")
     h.add_argument("--ramp-revolutions", type=float, default=1.0, help="start-up collective ramp, revolutions")
+    h.add_argument("--average-revolutions", type=float, default=1.0,
+                   help="the loads are means over this many last revolutions (the converged figure of a "
+                        "20-revolution run: 10)")
     h.add_argument("--height", type=float, default=None, metavar="Z_OVER_R",
                    help="hub height over the ground in rotor radii (omit: out of ground effect)")
     h.add_argument("--thrust-coefficient", type=float, default=None, metavar="CT_TARGET",
@@ -367,7 +383,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--heights", default="0.5,0.75,1,1.5,2,3", help="comma-separated z/R values")
     g.add_argument("--collective", type=float, default=8.0, help="fixed collective, deg (first guess when trimming)")
     g.add_argument("--thrust-coefficient", type=float, default=None, help="fixed thrust: trim every run to this C_T")
-    _solver_arguments(g)
+    _solver_arguments(g, "rotor revolutions of each run (default 20: the 8 deg wake's C_T drifts until about the 15th)")
+    g.set_defaults(revolutions=20.0)
+    g.add_argument("--average-revolutions", type=float, default=5.0,
+                   help="the figures are means over this many last revolutions of each run; the trim's "
+                        "convergence is judged on the same window")
+    g.add_argument("--jobs", type=int, default=1, help="run the heights in this many processes of one thread each")
     g.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     g.add_argument("--plot", metavar="FILE.png", help="write the ratio beside Cheeseman-Bennett and Hayden")
     g.add_argument("--no-progress", action="store_true")

@@ -17,26 +17,49 @@ from .theory.ground_effect import cheeseman_bennett_power_ratio, cheeseman_benne
 from .theory.momentum import climb_induced_ratio, uniform_inflow_thrust_coefficient
 
 
-def _run(rotor, settings, revolutions, collective_deg, thrust_coefficient, height, progress):
+def _run(rotor, settings, revolutions, collective_deg, thrust_coefficient, height, progress, average_revolutions=1.0):
     sim = Simulation(rotor, collective_deg, settings, height_over_R=height)
-    return sim.run(revolutions, progress=progress, thrust_coefficient=thrust_coefficient)
+    return sim.run(revolutions, progress=progress, thrust_coefficient=thrust_coefficient,
+                   average_revolutions=average_revolutions)
+
+
+def _run_all(tasks, jobs: int, progress: bool):
+    """_run over a list of argument tuples (without `progress`), in this process or in
+    `jobs` worker processes of one numba thread each; the results in the order of tasks.
+    Each run is deterministic and independent, so the results do not depend on jobs."""
+    if jobs == 1 or len(tasks) <= 1:
+        return [_run(*t[:6], progress, *t[6:]) for t in tasks]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    from .parallel import worker_environment
+
+    with worker_environment(1), ProcessPoolExecutor(max_workers=min(jobs, len(tasks)),
+                                                    mp_context=multiprocessing.get_context("spawn")) as pool:
+        futures = [pool.submit(_run, *t[:6], False, *t[6:]) for t in tasks]
+        return [f.result() for f in futures]
 
 
 def ground_effect_sweep(rotor, heights_over_R, *, collective_deg: float | None = 8.0,
                         thrust_coefficient: float | None = None, settings=None, revolutions: float = 10.0,
-                        progress: bool = False) -> dict:
+                        average_revolutions: float = 1.0, jobs: int = 1, progress: bool = False) -> dict:
     """Run the rotor out of ground effect and at each height, in one call.
 
     At fixed collective the result is T_IGE/T_OGE. At fixed thrust (collective trimmed to
     `thrust_coefficient`, starting from `collective_deg`) it is P_IGE/P_OGE; because the trim
     leaves up to 1 % of thrust error, each power is first brought to the exact target
-    thrust with the momentum-theory scaling C_P ~ C_T^(3/2).
+    thrust with the momentum-theory scaling C_P ~ C_T^(3/2). Every figure is the mean over
+    the last `average_revolutions` of each run (the trim's convergence is judged on the
+    same window). jobs > 1 runs the heights in that many processes of one thread each.
     """
     heights = [float(h) for h in heights_over_R]
     if not heights:
         raise ValueError("heights must name at least one height over R")
+    jobs = _checks.integer("jobs", jobs, 1, 256)
     start = 8.0 if collective_deg is None else collective_deg
-    oge = _run(rotor, settings, revolutions, start, thrust_coefficient, None, progress)
+    results = _run_all([(rotor, settings, revolutions, start, thrust_coefficient, h, average_revolutions)
+                        for h in [None] + heights], jobs, progress)
+    oge = results[0]
 
     def power_at_target(res):
         if thrust_coefficient is None:
@@ -44,8 +67,7 @@ def ground_effect_sweep(rotor, heights_over_R, *, collective_deg: float | None =
         return res.CP * (thrust_coefficient / res.CT) ** 1.5
 
     rows = []
-    for h in heights:
-        res = _run(rotor, settings, revolutions, start, thrust_coefficient, h, progress)
+    for h, res in zip(heights, results[1:]):
         row = {
             "height_over_R": h,
             "CT": res.CT,
@@ -71,7 +93,9 @@ def ground_effect_sweep(rotor, heights_over_R, *, collective_deg: float | None =
         "collective_deg": None if thrust_coefficient is not None else start,
         "thrust_coefficient": thrust_coefficient,
         "revolutions": revolutions,
-        "oge": {"CT": oge.CT, "CP": oge.CP, "collective_deg": oge.collective_deg, "trim_converged": oge.trim_converged},
+        "average_revolutions": average_revolutions,
+        "oge": {"CT": oge.CT, "CP": oge.CP, "collective_deg": oge.collective_deg, "trim_converged": oge.trim_converged,
+                "wall_time_s": oge.wall_time_s},
         "heights": rows,
     }
 

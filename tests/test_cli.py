@@ -63,12 +63,19 @@ def test_bench_quick_reports_every_section(capsys):
 
 def test_ground_effect_command_json_and_plot(capsys, tmp_path):
     png = tmp_path / "ge.png"
-    args = ["ground-effect", "--heights", "1,3", "--revolutions", "2", "--dpsi", "30", "--n-spanwise", "4",
-            "--n-chordwise", "1", "--no-progress", "--json", "--plot", str(png)]
+    args = ["ground-effect", "--heights", "1,3", "--revolutions", "2", "--average-revolutions", "1", "--dpsi", "30",
+            "--n-spanwise", "4", "--n-chordwise", "1", "--no-progress", "--json", "--plot", str(png)]
     assert main(args) == 0
     d = json.loads(capsys.readouterr().out.strip())
     assert d["mode"] == "fixed_collective" and len(d["heights"]) == 2
     assert png.stat().st_size > 1000
+
+
+def test_an_averaging_window_longer_than_the_run_is_refused_by_name(capsys):
+    args = ["ground-effect", "--heights", "1", "--revolutions", "2", "--dpsi", "30", "--n-spanwise", "4",
+            "--n-chordwise", "1", "--no-progress"]
+    assert main(args) != 0  # the default window is 5 revolutions
+    assert "average_revolutions" in capsys.readouterr().err
 
 
 def test_hover_trim_fields_in_json(capsys):

@@ -16,7 +16,8 @@ from .trim import ThrustTrim
 
 @dataclass
 class SimulationResult:
-    """Outcome of `Simulation.run`; CT, CQ, CP, FM are means over the last revolution."""
+    """Outcome of `Simulation.run`; CT, CQ, CP, FM, thrust, torque and power are means over
+    the last `average_revolutions` revolutions (1 unless asked otherwise)."""
 
     rotor: str
     collective_deg: float
@@ -44,6 +45,7 @@ class SimulationResult:
     trim_converged: bool | None
     wall_time_s: float
     settings: dict = field(default_factory=dict)
+    average_revolutions: float = 1.0
     # why the figures are a point in the start-up transient, not results (None: settled)
     transient: str | None = None
 
@@ -130,18 +132,23 @@ def transient_reason(ct, n_rev: int, ramp_steps: int) -> str | None:
 
 
 def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, progress: bool = False,
-                   callback=None, thrust_coefficient: float | None = None) -> SimulationResult:
+                   callback=None, thrust_coefficient: float | None = None,
+                   average_revolutions: float = 1.0) -> SimulationResult:
     if not (isinstance(revolutions, (int, float)) and math.isfinite(revolutions) and 0 < revolutions <= 1000):
         raise ValueError(f"revolutions must be in (0, 1000], got {revolutions!r}")
     if not (isinstance(ramp_revolutions, (int, float)) and 0 <= ramp_revolutions <= revolutions):
         raise ValueError(f"ramp_revolutions must be in [0, revolutions={revolutions}], got {ramp_revolutions!r}")
+    if not (isinstance(average_revolutions, (int, float)) and 0 < average_revolutions <= revolutions):
+        raise ValueError(f"average_revolutions must be in (0, revolutions={revolutions}], got {average_revolutions!r}")
     n_rev = sim.steps_per_revolution
     n_steps = max(1, int(round(revolutions * n_rev)))
+    n_avg = min(n_steps, max(1, int(round(average_revolutions * n_rev))))
     target = sim.collective_deg
     ramp_steps = int(round(ramp_revolutions * n_rev)) if sim.step_index == 0 else 0
     trim = None
     if thrust_coefficient is not None:
-        trim = ThrustTrim(thrust_coefficient, getattr(sim.rotor, "solidity", 0.1), sim.nb, n_rev)
+        trim = ThrustTrim(thrust_coefficient, getattr(sim.rotor, "solidity", 0.1), sim.nb, n_rev,
+                          window_steps=n_avg)
     t0 = time.perf_counter()
     ct, cq, thrust, torque, power = [], [], [], [], []
     bar = None
@@ -182,11 +189,12 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - t0
-    last = slice(max(0, n_steps - n_rev), n_steps)
-    ct_l = np.asarray(ct[last])
-    CT = float(np.mean(ct_l))
+    last = slice(n_steps - n_avg, n_steps)  # the averaging window
+    CT = float(np.mean(ct[last]))
     CQ = float(np.mean(cq[last]))
-    variation = float((ct_l.max() - ct_l.min()) / abs(CT)) if CT != 0 else float("nan")
+    ct_l = np.asarray(ct[max(0, n_steps - n_rev):])
+    last_mean = float(np.mean(ct_l))
+    variation = float((ct_l.max() - ct_l.min()) / abs(last_mean)) if last_mean != 0 else float("nan")
     return SimulationResult(
         rotor=getattr(sim.rotor, "name", "rotor"),
         collective_deg=float(sim.collective_deg),
@@ -218,5 +226,6 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
         trim_converged=None if trim is None else bool(trim.converged(ct)),
         wall_time_s=float(wall),
         settings=asdict(sim.settings),
+        average_revolutions=n_avg / n_rev,
         transient=transient_reason(ct, n_rev, ramp_steps),
     )

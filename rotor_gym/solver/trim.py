@@ -8,8 +8,11 @@ hover blade-element/momentum slope (uniform inflow, lift slope 2 pi):
 The step is under-relaxed and spread linearly over the next revolution, because a sudden
 collective change sheds a strong vortex, and the first update waits one revolution after
 the start-up ramp so that the young wake's thrust overshoot is not chased. The trim has
-converged when the mean C_T over the last revolution is within `tolerance` (1 %, about
-the revolution-to-revolution scatter of the free wake at the defaults) of the target.
+converged when the mean C_T over the run's averaging window (`window_steps`, the steps its
+result is the mean of; one revolution unless the run asks for more) is within `tolerance`
+(1 %) of the target. One revolution's mean scatters by 1-3 % about the converged value in
+the free wake (docs/convergence.md), so a window of one revolution judges the scatter as
+much as the trim.
 """
 
 from __future__ import annotations
@@ -32,11 +35,14 @@ class ThrustTrim:
     """Collective schedule that drives the mean C_T to a target."""
 
     def __init__(self, ct_target: float, solidity: float, blades: int, steps_per_rev: int, *,
-                 tolerance: float = 0.01, relaxation: float = 0.5, period_revs: float = 1.0):
+                 tolerance: float = 0.01, relaxation: float = 0.5, period_revs: float = 1.0,
+                 window_steps: int | None = None):
         self.ct_target = _checks.in_range("thrust_coefficient", ct_target, 0.0, 0.05, lo_open=True)
         self.solidity = solidity
         self.period = max(1, int(round(period_revs * steps_per_rev)))
         self.steps_per_rev = steps_per_rev
+        self.window = steps_per_rev if window_steps is None else _checks.integer("window_steps", window_steps, 1,
+                                                                                   10**9)
         self.tolerance = tolerance
         self.relaxation = relaxation
         self.slope = thrust_slope_per_deg(ct_target, solidity)
@@ -62,7 +68,9 @@ class ThrustTrim:
         return self._from + frac * (self._to - self._from)
 
     def converged(self, ct_history: list) -> bool:
-        if len(ct_history) < self.steps_per_rev or self.saturated:
+        """Whether the mean C_T over the last window_steps is within tolerance of the target
+        (and the collective not held at its limit)."""
+        if len(ct_history) < self.window or self.saturated:
             return False
-        mean = float(np.mean(ct_history[-self.steps_per_rev:]))
+        mean = float(np.mean(ct_history[-self.window:]))
         return abs(mean - self.ct_target) <= self.tolerance * self.ct_target

@@ -785,17 +785,18 @@ class Simulation:
 
     # ------------------------------------------------------------------ runs
     def run(self, revolutions: float = 10.0, *, ramp_revolutions: float = 1.0, progress: bool = False,
-            callback=None, thrust_coefficient: float | None = None):
+            callback=None, thrust_coefficient: float | None = None, average_revolutions: float = 1.0):
         """Run whole revolutions and return a SimulationResult.
 
         From a fresh start the collective rises from 0 over `ramp_revolutions` (see
-        `result.startup_collective`); loads are averaged over the last revolution. With
-        `thrust_coefficient`, the collective is then trimmed to that C_T (solver/trim.py);
-        the result's collective_deg is the trimmed one and trim_converged says whether the
-        mean C_T of the last revolution is within 1 % of the target.
+        `result.startup_collective`); loads are averaged over the last `average_revolutions`
+        revolutions. With `thrust_coefficient`, the collective is then trimmed to that C_T
+        (solver/trim.py); the result's collective_deg is the trimmed one and trim_converged
+        says whether the mean C_T over the same last revolutions is within 1 % of the target.
         """
         return run_simulation(self, revolutions, ramp_revolutions=ramp_revolutions, progress=progress,
-                              callback=callback, thrust_coefficient=thrust_coefficient)
+                              callback=callback, thrust_coefficient=thrust_coefficient,
+                              average_revolutions=average_revolutions)
 
 
 def _state_field(name: str) -> property:

@@ -63,3 +63,35 @@ def test_trimmed_power_ratio_falls_towards_the_ground():
     # physics loosely: within 0.1 of their band, from below as from above
     lo, hi = sorted((cheeseman_bennett_power_ratio(0.75), hayden_power_ratio(0.75)))
     assert lo - 0.1 < p[0] < hi + 0.1
+
+
+def test_the_sweep_gives_the_same_numbers_in_worker_processes():
+    """jobs=2 runs the heights in spawned processes of one thread each: every run is
+    deterministic and independent, so the sweep is the same to the last bit."""
+    tiny = SolverSettings(n_spanwise=4, n_chordwise=1, dpsi_deg=30.0)
+    kw = dict(collective_deg=8.0, settings=tiny, revolutions=1.5, average_revolutions=0.5)
+    one = ground_effect_sweep(ROTOR, [1.0, 2.0], **kw)
+    two = ground_effect_sweep(ROTOR, [1.0, 2.0], jobs=2, **kw)
+
+    def numbers(sweep):
+        rows = [{k: v for k, v in r.items() if k != "wall_time_s"} for r in sweep["heights"]]
+        return rows, sweep["oge"]["CT"], sweep["oge"]["CP"]
+
+    assert numbers(one) == numbers(two)
+    assert one["average_revolutions"] == 0.5
+
+
+def test_the_trim_is_judged_on_the_window_the_figures_average():
+    """A last revolution that happens to lie within 1 % of the target does not make a
+    converged trim when the mean over the averaging window is off (and the other way)."""
+    from rotor_gym.solver.trim import ThrustTrim
+
+    n = 36
+    target = 0.0046
+    off = [target * 1.04] * (4 * n) + [target * 1.0] * n  # 4 revolutions 4 % high, the last on target
+    trim = ThrustTrim(target, ROTOR.solidity, 2, n, window_steps=5 * n)
+    assert not trim.converged(off)
+    assert ThrustTrim(target, ROTOR.solidity, 2, n).converged(off)  # one revolution's window
+    # revolution means scattering +2 / -1.5 % about the target: on target over five, not over the last
+    scatter = [target * (1.02 if (k // n) % 2 else 0.985) for k in range(5 * n)]
+    assert trim.converged(scatter) and not ThrustTrim(target, ROTOR.solidity, 2, n).converged(scatter)

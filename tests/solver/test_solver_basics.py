@@ -149,3 +149,16 @@ def _equal(a, b):
         return bool(a == b)
     except (ValueError, TypeError):
         return False
+
+
+def test_the_loads_are_means_over_the_averaging_window():
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, SolverSettings(n_spanwise=4, n_chordwise=1, dpsi_deg=30.0))
+    res = sim.run(3.0, average_revolutions=2.0)
+    n = sim.steps_per_revolution
+    assert res.average_revolutions == 2.0
+    assert res.CT == pytest.approx(np.mean(res.CT_history[-2 * n:]), rel=1e-14)
+    assert res.CQ == pytest.approx(np.mean(res.CQ_history[-2 * n:]), rel=1e-14)
+    last = np.asarray(res.CT_history[-n:])
+    assert res.CT_last_rev_variation == pytest.approx((last.max() - last.min()) / last.mean(), rel=1e-14)
+    with pytest.raises(ValueError, match="average_revolutions"):
+        sim.run(1.0, average_revolutions=2.0)

@@ -1,4 +1,7 @@
-"""Caradonna-Tung rotor in ground effect at the default settings (slow: tens of minutes).
+"""Caradonna-Tung rotor in ground effect at the default settings (slow: about an hour on two
+cores). Each run is 20 revolutions, its figures the means of the last 5 (the 8 deg C_T at
+fixed collective drifts until about the 15th revolution, and the trim follows it), as
+`rotor-gym ground-effect` runs them by default.
 
 Set ROTOR_GYM_RESULTS_DIR to keep the sweeps as JSON and PNG.
 """
@@ -16,6 +19,8 @@ from rotor_gym.studies import ground_effect_sweep, plot_ground_effect
 pytestmark = pytest.mark.slow
 
 HEIGHTS = [3.0, 2.0, 1.5, 1.0, 0.75, 0.5]
+RUN = dict(revolutions=20.0, average_revolutions=5.0, jobs=2)
+MEASURED_CT_8DEG = 0.00459  # Caradonna & Tung (1981), the fixed-thrust sweep's target
 
 
 def _keep(sweep, name):
@@ -28,7 +33,7 @@ def _keep(sweep, name):
 
 @pytest.fixture(scope="module")
 def fixed_collective():
-    sweep = ground_effect_sweep(get_rotor("caradonna-tung"), HEIGHTS, collective_deg=8.0, revolutions=10.0)
+    sweep = ground_effect_sweep(get_rotor("caradonna-tung"), HEIGHTS, collective_deg=8.0, **RUN)
     _keep(sweep, "ground_effect_fixed_collective_8deg")
     return sweep
 
@@ -42,16 +47,15 @@ def test_thrust_at_three_radii_within_2_percent_of_out_of_ground_effect(fixed_co
     assert abs(fixed_collective["heights"][0]["T_IGE_over_T_OGE"] - 1.0) < 0.02
 
 
-def test_stable_ten_revolutions_at_half_a_radius(fixed_collective):
+def test_stable_twenty_revolutions_at_half_a_radius(fixed_collective):
     low = fixed_collective["heights"][-1]
     assert low["height_over_R"] == 0.5
     assert np.isfinite(low["CT"]) and low["max_particle_speed_over_tip"] < 2.0
 
 
 @pytest.fixture(scope="module")
-def fixed_thrust(fixed_collective):
-    ct = fixed_collective["oge"]["CT"]
-    sweep = ground_effect_sweep(get_rotor("caradonna-tung"), HEIGHTS, thrust_coefficient=ct, revolutions=14.0)
+def fixed_thrust():
+    sweep = ground_effect_sweep(get_rotor("caradonna-tung"), HEIGHTS, thrust_coefficient=MEASURED_CT_8DEG, **RUN)
     _keep(sweep, "ground_effect_fixed_thrust")
     return sweep
 
@@ -61,8 +65,6 @@ def test_power_falls_towards_the_ground_at_fixed_thrust(fixed_thrust):
     assert all(b < a for a, b in zip(p, p[1:])), p
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12 item 9: the trim misses its 1 % at 0.5, 1.5, 2 and 3 R and out of "
-                                       "ground effect (it chases a C_T that still drifts after 10 revolutions)")
 def test_the_power_ratios_are_at_constant_thrust(fixed_thrust):
     """A power ratio at fixed thrust means something only where the trim reached it."""
     misses = {r["height_over_R"]: r["trim_converged"] for r in fixed_thrust["heights"]}

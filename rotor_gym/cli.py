@@ -38,6 +38,8 @@ def _settings_from_args(args):
         kw["wake_core_over_chord"] = args.core_size
     if getattr(args, "wake_age", None) is not None:
         kw["max_wake_age_revs"] = args.wake_age
+    if getattr(args, "core_growth", None) is not None:
+        kw["core_growth"] = args.core_growth == "on"
     return SolverSettings(**kw)
 
 
@@ -371,6 +373,9 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--core-size", type=float, default=None, metavar="R_C0_OVER_CHORD",
                    help="initial core radius of the wake filaments over the tip chord (default: the bound "
                         "filaments' core; with --wake panel it grows with age, Squire / Bhagwat-Leishman)")
+    h.add_argument("--core-growth", choices=("on", "off"), default=None,
+                   help="grow the wake's cores with age, Squire / Bhagwat-Leishman (default: on with --wake panel; "
+                        "on with the vorton wake grows its buffer filaments and its particles)")
     h.add_argument("--wake-revolutions", type=float, default=20.0,
                    help="length of the prescribed wake, revolutions (with --wake prescribed)")
     h.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")

@@ -47,8 +47,11 @@ class SolverSettings:
         (ring_core_fraction), so the core is continuous at the trailing edge: a core of a
         few per cent of the chord there would reach the collocation points of the last
         chordwise panel (a fixed wing's lift slope fell by 24 % with 0.05 c). core_growth
-        None: on in the panel wake, off in the vorton wake's buffer (its rows are a few
-        steps old). a1 = 1e-4 is the order the thesis (after Leishman et al. 2002) and
+        None: on in the panel wake, off in the vorton wake; True in the vorton wake grows
+        the buffer's filaments and the particles' cores: a particle's core is its spacing
+        core sigma grown by the same law, sigma^2 + 4 alpha delta nu t, t its age, with the
+        circulation of the filament piece it stands for, overlap |alpha| / sigma
+        (tests/wake/test_cores.py). a1 = 1e-4 is the order the thesis (after Leishman et al. 2002) and
         physics.md give; for the Caradonna-Tung rotor at 8 deg it grows the tip vortex's
         core to 4.5 % of the chord in one revolution (measured on the panel wake), within
         the 3-10 % quoted for measured tip vortices.

@@ -34,7 +34,7 @@ from ..kernels.summation import particle_sum
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
 from ..wake.convection import (INTEGRATORS, PREDICTOR_CORRECTOR, adams_bashforth_velocity, adams_moulton_velocity,
                                checked_speed, displaced, pushed_history, wake_velocity)
-from ..wake.cores import grown_core
+from ..wake.cores import grown_core, grown_particle_core_squared
 from ..wake.dynamics import fade_weights, prune, relaxation_per_step, stretch_and_relax
 from ..wake.merge import merge_particles
 from ..wake.particles import ParticleArrays
@@ -386,7 +386,7 @@ class Simulation:
         """Particle positions, (faded) strengths and cores squared as kernel sources, with
         their images when there is a ground."""
         pos, alpha = self._replicate(st.p_pos, 0), self._replicate(self._source_alpha(st), 0)
-        s2 = np.tile(st.p_sigma**2, self._copies)
+        s2 = np.tile(self._particle_core2(st.particles, st.step_index), self._copies)
         if self.ground:
             return with_images(pos, alpha, s2)
         return pos, np.ascontiguousarray(alpha), s2
@@ -543,8 +543,9 @@ class Simulation:
         n_plain = n_col + n_mid + n_nodes
         # particles see the filaments through half their core squared (the mixing rule)
         tcore2 = np.zeros(targets.shape[0])
+        core2 = self._particle_core2(st.particles, n)
         if with_particles:
-            tcore2[n_plain:] = 0.5 * st.p_sigma**2
+            tcore2[n_plain:] = 0.5 * core2
         u = np.zeros_like(targets)
         clock.mark("geometry and targets")
         self._segment_velocity(targets, src.wake_segments, u, tcore2)
@@ -560,7 +561,7 @@ class Simulation:
                 spos = np.ascontiguousarray(np.concatenate([spos, fpos], axis=1))
                 salpha = np.ascontiguousarray(np.concatenate([salpha, falpha], axis=1))
                 ssig2 = np.concatenate([ssig2, fs2])
-            tsig2 = np.concatenate([np.full(n_plain, -1.0), st.p_sigma**2])
+            tsig2 = np.concatenate([np.full(n_plain, -1.0), core2])
             up = np.zeros((3, targets.shape[0]))
             grad = np.zeros((9, n_part))
             self._sum_particles(np.ascontiguousarray(targets.T), tsig2, spos, salpha, ssig2, n_vel, n_plain, up,
@@ -593,7 +594,7 @@ class Simulation:
         if grad is not None and s.stretching != "none":
             # the bound filaments' share of the stretching gradient, now that they are known
             fpos, falpha, fs2 = self._filament_particles(bound)
-            particles_on_targets(st.p_pos, st.p_sigma**2, fpos, falpha, fs2, 0, 0, np.zeros((3, n_part)), grad,
+            particles_on_targets(st.p_pos, core2, fpos, falpha, fs2, 0, 0, np.zeros((3, n_part)), grad,
                                  s.particle_precision)
         clock.mark("filaments in the stretching gradient")
         vn, vp = wake_velocity(u[n_col + n_mid:n_plain], u[n_plain:], st.freestream, free_wake=s.free_wake,
@@ -638,7 +639,8 @@ class Simulation:
         clock.mark("shedding and conversion to particles")
         n_pruned, n_ground = st.n_pruned, st.n_ground_removed
         if p.sigma.shape[0]:
-            p, dropped, below = self._prune(p, n, st.hub_z)
+            grown = None if self.core_growth_a1 is None else np.sqrt(self._particle_core2(p, n + 1))
+            p, dropped, below = self._prune(p, n, st.hub_z, grown)
             n_pruned += dropped * self._copies
             n_ground += below * self._copies
         clock.mark("pruning")
@@ -708,7 +710,8 @@ class Simulation:
         n_nodes, n_part = pred_nodes.shape[0], pred.n_particles
         targets = np.ascontiguousarray(np.concatenate([pred_nodes, pred.p_pos.T]))
         tcore2 = np.zeros(targets.shape[0])
-        tcore2[n_nodes:] = 0.5 * pred.p_sigma**2
+        core2 = self._particle_core2(pred.particles, pred.step_index)
+        tcore2[n_nodes:] = 0.5 * core2
         u = np.zeros_like(targets)
         src = self.sources(pred)
         self._segment_velocity(targets, src.wake_segments, u, tcore2)
@@ -716,7 +719,7 @@ class Simulation:
         if s.free_wake and n_part:
             t = np.ascontiguousarray(targets.T)
             up = np.zeros_like(t)
-            self._sum_particles(t, np.concatenate([np.full(n_nodes, -1.0), pred.p_sigma**2]), src.particle_pos,
+            self._sum_particles(t, np.concatenate([np.full(n_nodes, -1.0), core2]), src.particle_pos,
                                 src.particle_alpha, src.particle_sigma2, src.particle_pos.shape[1], t.shape[1], up,
                                 np.zeros((9, 0)))
             u += up.T
@@ -753,11 +756,21 @@ class Simulation:
         return bool(self.n_hub and self.nb > 1 and self.omega > 0.0 and st.freestream[0] == 0.0
                     and st.freestream[1] == 0.0)
 
-    def _prune(self, p: ParticleArrays, step_index: int, hub_z: float):
-        """prune() with the settings' rules, at step step_index with the hub at hub_z."""
+    def _particle_core2(self, p: ParticleArrays, step_index: int) -> np.ndarray:
+        """The particles' cores squared as the flow sees them at step step_index: their
+        spacing cores, grown with age by Squire / Bhagwat-Leishman when the wake's cores
+        grow (core_growth)."""
+        if self.core_growth_a1 is None or p.sigma.shape[0] == 0:
+            return p.sigma**2
+        return grown_particle_core_squared(p.sigma, p.alpha, (step_index - p.birth) * self.dt,
+                                           self.settings.particle_overlap, self.core_growth_a1)
+
+    def _prune(self, p: ParticleArrays, step_index: int, hub_z: float, sigma=None):
+        """prune() with the settings' rules, at step step_index with the hub at hub_z (sigma:
+        the cores the flow sees, if not the particles' own)."""
         s = self.settings
         rotor = self.omega > 0  # a rotor's bounding box is about the shaft; a wing's wake leaves along the stream
-        return prune(p, step_index - p.birth,
+        return prune(p, step_index - p.birth, sigma=sigma,
                      max_age_steps=(s.max_wake_age_revs * self.steps_per_revolution
                                     if s.max_wake_age_revs is not None and rotor else None),
                      max_radius=s.prune_radius_over_R * self.R if rotor else None, hub_z=hub_z,

@@ -91,10 +91,10 @@ def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_inde
     return alpha
 
 
-def prune(particles, age_steps, **rules):
+def prune(particles, age_steps, sigma=None, **rules):
     """(the particles that stay, the number removed, the number of those removed at the
-    ground): prune_mask(particles.pos, particles.sigma, age_steps, **rules) applied to a
-    ParticleArrays."""
-    keep, below = prune_mask(particles.pos, particles.sigma, age_steps, **rules)
+    ground): prune_mask(particles.pos, sigma, age_steps, **rules) applied to a
+    ParticleArrays (sigma: the cores the flow sees, by default particles.sigma)."""
+    keep, below = prune_mask(particles.pos, particles.sigma if sigma is None else sigma, age_steps, **rules)
     dropped = int(np.count_nonzero(~keep))
     return (particles.select(keep) if dropped else particles), dropped, int(np.count_nonzero(below))

@@ -353,9 +353,9 @@ def build_parser() -> argparse.ArgumentParser:
     _solver_arguments(h, "rotor revolutions to run")
     h.add_argument("--climb-velocity", type=float, default=0.0, help="axial climb velocity, m/s")
     h.add_argument("--ramp-revolutions", type=float, default=1.0, help="start-up collective ramp, revolutions")
-    h.add_argument("--average-revolutions", type=float, default=1.0,
-                   help="the loads are means over this many last revolutions (the converged figure of a "
-                        "20-revolution run: 10)")
+    h.add_argument("--average-revolutions", type=float, default=None,
+                   help="the loads are means over this many last revolutions (default: the last one; the "
+                        "converged figure of a 20-revolution run: 10)")
     h.add_argument("--height", type=float, default=None, metavar="Z_OVER_R",
                    help="hub height over the ground in rotor radii (omit: out of ground effect)")
     h.add_argument("--thrust-coefficient", type=float, default=None, metavar="CT_TARGET",

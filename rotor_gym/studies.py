@@ -17,7 +17,7 @@ from .theory.ground_effect import cheeseman_bennett_power_ratio, cheeseman_benne
 from .theory.momentum import climb_induced_ratio, uniform_inflow_thrust_coefficient
 
 
-def _run(rotor, settings, revolutions, collective_deg, thrust_coefficient, height, progress, average_revolutions=1.0):
+def _run(rotor, settings, revolutions, collective_deg, thrust_coefficient, height, progress, average_revolutions=None):
     sim = Simulation(rotor, collective_deg, settings, height_over_R=height)
     return sim.run(revolutions, progress=progress, thrust_coefficient=thrust_coefficient,
                    average_revolutions=average_revolutions)
@@ -42,15 +42,15 @@ def _run_all(tasks, jobs: int, progress: bool):
 
 def ground_effect_sweep(rotor, heights_over_R, *, collective_deg: float | None = 8.0,
                         thrust_coefficient: float | None = None, settings=None, revolutions: float = 10.0,
-                        average_revolutions: float = 1.0, jobs: int = 1, progress: bool = False) -> dict:
+                        average_revolutions: float | None = None, jobs: int = 1, progress: bool = False) -> dict:
     """Run the rotor out of ground effect and at each height, in one call.
 
     At fixed collective the result is T_IGE/T_OGE. At fixed thrust (collective trimmed to
     `thrust_coefficient`, starting from `collective_deg`) it is P_IGE/P_OGE; because the trim
     leaves up to 1 % of thrust error, each power is first brought to the exact target
     thrust with the momentum-theory scaling C_P ~ C_T^(3/2). Every figure is the mean over
-    the last `average_revolutions` of each run (the trim's convergence is judged on the
-    same window). jobs > 1 runs the heights in that many processes of one thread each.
+    the last `average_revolutions` of each run (None: the last one; the trim's convergence
+    is judged on the same window). jobs > 1 runs the heights in that many processes of one thread each.
     """
     heights = [float(h) for h in heights_over_R]
     if not heights:
@@ -93,7 +93,7 @@ def ground_effect_sweep(rotor, heights_over_R, *, collective_deg: float | None =
         "collective_deg": None if thrust_coefficient is not None else start,
         "thrust_coefficient": thrust_coefficient,
         "revolutions": revolutions,
-        "average_revolutions": average_revolutions,
+        "average_revolutions": oge.average_revolutions,
         "oge": {"CT": oge.CT, "CP": oge.CP, "collective_deg": oge.collective_deg, "trim_converged": oge.trim_converged,
                 "wall_time_s": oge.wall_time_s},
         "heights": rows,

@@ -17,7 +17,7 @@ from .trim import ThrustTrim
 @dataclass
 class SimulationResult:
     """Outcome of `Simulation.run`; CT, CQ, CP, FM, thrust, torque and power are means over
-    the last `average_revolutions` revolutions (1 unless asked otherwise)."""
+    the last `average_revolutions` revolutions (the last one unless asked otherwise)."""
 
     rotor: str
     collective_deg: float
@@ -133,12 +133,14 @@ def transient_reason(ct, n_rev: int, ramp_steps: int) -> str | None:
 
 def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, progress: bool = False,
                    callback=None, thrust_coefficient: float | None = None,
-                   average_revolutions: float = 1.0) -> SimulationResult:
+                   average_revolutions: float | None = None) -> SimulationResult:
     if not (isinstance(revolutions, (int, float)) and math.isfinite(revolutions) and 0 < revolutions <= 1000):
         raise ValueError(f"revolutions must be in (0, 1000], got {revolutions!r}")
     if not (isinstance(ramp_revolutions, (int, float)) and 0 <= ramp_revolutions <= revolutions):
         raise ValueError(f"ramp_revolutions must be in [0, revolutions={revolutions}], got {ramp_revolutions!r}")
-    if not (isinstance(average_revolutions, (int, float)) and 0 < average_revolutions <= revolutions):
+    if average_revolutions is None:
+        average_revolutions = min(1.0, revolutions)  # the last revolution, or the whole of a shorter run
+    elif not (isinstance(average_revolutions, (int, float)) and 0 < average_revolutions <= revolutions):
         raise ValueError(f"average_revolutions must be in (0, revolutions={revolutions}], got {average_revolutions!r}")
     n_rev = sim.steps_per_revolution
     n_steps = max(1, int(round(revolutions * n_rev)))

@@ -798,12 +798,12 @@ class Simulation:
 
     # ------------------------------------------------------------------ runs
     def run(self, revolutions: float = 10.0, *, ramp_revolutions: float = 1.0, progress: bool = False,
-            callback=None, thrust_coefficient: float | None = None, average_revolutions: float = 1.0):
+            callback=None, thrust_coefficient: float | None = None, average_revolutions: float | None = None):
         """Run whole revolutions and return a SimulationResult.
 
         From a fresh start the collective rises from 0 over `ramp_revolutions` (see
         `result.startup_collective`); loads are averaged over the last `average_revolutions`
-        revolutions. With `thrust_coefficient`, the collective is then trimmed to that C_T
+        revolutions (None: the last one, or the whole of a shorter run). With `thrust_coefficient`, the collective is then trimmed to that C_T
         (solver/trim.py); the result's collective_deg is the trimmed one and trim_converged
         says whether the mean C_T over the same last revolutions is within 1 % of the target.
         """

@@ -2,12 +2,12 @@
 wake models and a wake that converges, item 2).
 
     python benchmarks/sensitivity.py relaxation=0.15 relaxation=0.6 particle_overlap=2.0 \\
-        buffer_wake_age_deg=40 max_wake_age_revs=12 [--collective 8] [--revolutions 20]
+        buffer_wake_age_deg=40 max_wake_age_revs=12 [--collective 8] [--revolutions 20] [--height Z_OVER_R]
 
 Each NAME=VALUE is one run of the Caradonna-Tung rotor at the solver defaults with that one
 setting changed (the defaults themselves with `defaults`); the converged figure is the mean
 of revolutions 11-20 with the scatter of the revolution means. Writes
-benchmarks/results/sensitivity_<collective>deg.json after every run (command, commit,
+benchmarks/results/sensitivity_<collective>deg[_z<height>].json after every run (command, commit,
 machine, each run's settings, revolution means, wall time), so an interrupted study keeps
 what it computed.
 """
@@ -49,20 +49,24 @@ def main(argv=None) -> int:
     p.add_argument("changes", nargs="+", help="NAME=VALUE (a SolverSettings field) or 'defaults'")
     p.add_argument("--collective", type=float, default=8.0)
     p.add_argument("--revolutions", type=float, default=20.0)
+    p.add_argument("--height", type=float, default=None, help="hub height over R above a ground (default: none)")
     p.add_argument("--out", type=Path, default=None)
     args = p.parse_args(argv)
     changes = [_change(c) for c in args.changes]
-    out = args.out or Path(__file__).resolve().parent / "results" / f"sensitivity_{args.collective:g}deg.json"
+    where = "" if args.height is None else f"_z{args.height:g}"
+    out = args.out or Path(__file__).resolve().parent / "results" / f"sensitivity_{args.collective:g}deg{where}.json"
     record = {"command": "python benchmarks/sensitivity.py " + " ".join(argv if argv is not None else sys.argv[1:]),
               "machine": machine(), **source_revision(), "collective_deg": args.collective,
-              "revolutions": args.revolutions, "runs": []}
+              "revolutions": args.revolutions, "height_over_R": args.height, "runs": []}
     for change in changes:
-        sim = Simulation(get_rotor("caradonna-tung"), args.collective, SolverSettings(**change))
+        sim = Simulation(get_rotor("caradonna-tung"), args.collective, SolverSettings(**change),
+                         height_over_R=args.height)
         n = sim.steps_per_revolution
         try:
             res = sim.run(args.revolutions)
             ct, run = np.asarray(res.CT_history), {"n_particles": res.n_particles, "wall_time_s": res.wall_time_s,
-                                                   "max_particle_speed_over_tip": res.max_particle_speed_over_tip}
+                                                   "max_particle_speed_over_tip": res.max_particle_speed_over_tip,
+                                                   "n_ground_removed": res.n_ground_removed, "n_pruned": res.n_pruned}
         except SolverDivergenceError as exc:  # recorded with its history, and the study goes on
             history = getattr(exc, "history", {})
             ct = np.asarray(history.get("CT_history", []))

@@ -17,18 +17,19 @@ from .theory.ground_effect import cheeseman_bennett_power_ratio, cheeseman_benne
 from .theory.momentum import climb_induced_ratio, uniform_inflow_thrust_coefficient
 
 
-def _run(rotor, settings, revolutions, collective_deg, thrust_coefficient, height, progress, average_revolutions=None):
+def _run(rotor, settings, revolutions, collective_deg, thrust_coefficient, height, progress=False,
+         average_revolutions=None):
     sim = Simulation(rotor, collective_deg, settings, height_over_R=height)
     return sim.run(revolutions, progress=progress, thrust_coefficient=thrust_coefficient,
                    average_revolutions=average_revolutions)
 
 
-def _run_all(tasks, jobs: int, progress: bool):
-    """_run over a list of argument tuples (without `progress`), in this process or in
-    `jobs` worker processes of one numba thread each; the results in the order of tasks.
-    Each run is deterministic and independent, so the results do not depend on jobs."""
+def _run_all(tasks: list[dict], jobs: int, progress: bool):
+    """_run(**task) for each task, in this process or in `jobs` worker processes of one
+    numba thread each (without progress bars); the results in the order of tasks. Each run
+    is deterministic and independent, so the results do not depend on jobs."""
     if jobs == 1 or len(tasks) <= 1:
-        return [_run(*t[:6], progress, *t[6:]) for t in tasks]
+        return [_run(**t, progress=progress) for t in tasks]
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
@@ -36,7 +37,7 @@ def _run_all(tasks, jobs: int, progress: bool):
 
     with worker_environment(1), ProcessPoolExecutor(max_workers=min(jobs, len(tasks)),
                                                     mp_context=multiprocessing.get_context("spawn")) as pool:
-        futures = [pool.submit(_run, *t[:6], False, *t[6:]) for t in tasks]
+        futures = [pool.submit(_run, **t) for t in tasks]
         return [f.result() for f in futures]
 
 
@@ -57,7 +58,8 @@ def ground_effect_sweep(rotor, heights_over_R, *, collective_deg: float | None =
         raise ValueError("heights must name at least one height over R")
     jobs = _checks.integer("jobs", jobs, 1, 256)
     start = 8.0 if collective_deg is None else collective_deg
-    results = _run_all([(rotor, settings, revolutions, start, thrust_coefficient, h, average_revolutions)
+    results = _run_all([dict(rotor=rotor, settings=settings, revolutions=revolutions, collective_deg=start,
+                             thrust_coefficient=thrust_coefficient, height=h, average_revolutions=average_revolutions)
                         for h in [None] + heights], jobs, progress)
     oge = results[0]
 

@@ -10,9 +10,9 @@ collective change sheds a strong vortex, and the first update waits one revoluti
 the start-up ramp so that the young wake's thrust overshoot is not chased. The trim has
 converged when the mean C_T over the run's averaging window (`window_steps`, the steps its
 result is the mean of; one revolution unless the run asks for more) is within `tolerance`
-(1 %) of the target. One revolution's mean scatters by 1-3 % about the converged value in
-the free wake (docs/convergence.md), so a window of one revolution judges the scatter as
-much as the trim.
+(1 %) of the target. One revolution's mean scatters by up to 3 % about the converged value
+in the free wake (revolutions 11-20 of benchmarks/results/hover20_8deg.json: -1.7 to +3.1 %
+about their mean), so a window of one revolution judges the scatter as much as the trim.
 """
 
 from __future__ import annotations

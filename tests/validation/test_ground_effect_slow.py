@@ -1,5 +1,5 @@
-"""Caradonna-Tung rotor in ground effect at the default settings (slow: about an hour on two
-cores). Each run is 20 revolutions, its figures the means of the last 5 (the 8 deg C_T at
+"""Caradonna-Tung rotor in ground effect at the default settings (slow: each sweep about 50
+minutes on two cores). Each run is 20 revolutions, its figures the means of the last 5 (the 8 deg C_T at
 fixed collective drifts until about the 15th revolution, and the trim follows it), as
 `rotor-gym ground-effect` runs them by default.
 

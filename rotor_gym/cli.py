@@ -325,9 +325,9 @@ def cmd_fidelity(args):
     return 0
 
 
-def _solver_arguments(p, revolutions_help: str = "rotor revolutions of each run") -> None:
+def _solver_arguments(p, revolutions_help: str = "rotor revolutions of each run", revolutions: float = 10.0) -> None:
     """The solver settings every run-making command takes (see _settings_from_args)."""
-    p.add_argument("--revolutions", type=float, default=10.0, help=revolutions_help)
+    p.add_argument("--revolutions", type=float, default=revolutions, help=revolutions_help)
     p.add_argument("--dpsi", type=float, default=10.0, help="azimuth step, deg")
     p.add_argument("--n-spanwise", type=int, default=12, help="spanwise rings per blade")
     p.add_argument("--n-chordwise", type=int, default=4, help="chordwise rings per blade")
@@ -388,8 +388,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--heights", default="0.5,0.75,1,1.5,2,3", help="comma-separated z/R values")
     g.add_argument("--collective", type=float, default=8.0, help="fixed collective, deg (first guess when trimming)")
     g.add_argument("--thrust-coefficient", type=float, default=None, help="fixed thrust: trim every run to this C_T")
-    _solver_arguments(g, "rotor revolutions of each run (default 20: the 8 deg wake's C_T drifts until about the 15th)")
-    g.set_defaults(revolutions=20.0)
+    _solver_arguments(g, "rotor revolutions of each run (default 20: the 8 deg wake's C_T drifts until about the 15th)",
+                      revolutions=20.0)
     g.add_argument("--average-revolutions", type=float, default=5.0,
                    help="the figures are means over this many last revolutions of each run; the trim's "
                         "convergence is judged on the same window")

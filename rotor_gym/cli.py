@@ -40,6 +40,8 @@ def _settings_from_args(args):
         kw["max_wake_age_revs"] = args.wake_age
     if getattr(args, "core_growth", None) is not None:
         kw["core_growth"] = args.core_growth == "on"
+    if getattr(args, "relaxation_scheme", None):
+        kw["relaxation_scheme"] = args.relaxation_scheme
     return SolverSettings(**kw)
 
 
@@ -376,6 +378,9 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--core-growth", choices=("on", "off"), default=None,
                    help="grow the wake's cores with age, Squire / Bhagwat-Leishman (default: on with --wake panel; "
                         "on with the vorton wake grows its buffer filaments and its particles)")
+    h.add_argument("--relaxation-scheme", choices=("magnitude", "projection"), default=None,
+                   help="how the particles' strengths are relaxed towards the local vorticity: keeping their "
+                        "length (magnitude, the default) or only their component along it (projection)")
     h.add_argument("--wake-revolutions", type=float, default=20.0,
                    help="length of the prescribed wake, revolutions (with --wake prescribed)")
     h.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")

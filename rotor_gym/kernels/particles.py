@@ -223,18 +223,35 @@ def stretch_step(alpha: np.ndarray, grad: np.ndarray, dt: float, scheme: str) ->
     return np.ascontiguousarray(np.linalg.solve(np.eye(3)[None] - 0.5 * dt * m, rhs[..., None])[..., 0].T)
 
 
-def relax_to_vorticity(alpha: np.ndarray, grad: np.ndarray, factor: float) -> np.ndarray:
-    """Pedrizzetti relaxation: turn each strength towards the local smoothed vorticity.
+RELAXATION_SCHEMES = ("magnitude", "projection")
 
-    a <- (1 - f) a + f |a| w/|w|, w = curl u at the particle from the velocity gradient.
+
+def relax_to_vorticity(alpha: np.ndarray, grad: np.ndarray, factor: float, scheme: str = "magnitude") -> np.ndarray:
+    """Pedrizzetti relaxation: turn each strength towards the local smoothed vorticity
+    w = curl u at the particle (from the velocity gradient), w^ = w/|w|.
+
+    magnitude:   a <- (1 - f) a + f |a| w^
+    projection:  a <- (1 - f) a + f (a . w^) w^
+
     The particle field is not exactly divergence-free; left alone, strengths that drift out
-    of line with the vorticity they induce are stretched without bound. Relaxation keeps
-    them aligned and leaves the magnitudes as they are.
+    of line with the vorticity they induce are stretched without bound. Both schemes bring
+    them into line. 'magnitude' keeps |a| for a strength already near w^, but a strength
+    that points against the local vorticity (a weaker structure of the opposite sense in a
+    stronger one's smoothed field: a root vortex beside tip vortices) is wiped out (exactly
+    against it, (2f - 1) of it is left each step) or, slightly off the line, shortened and
+    turned round to w^: circulation is destroyed or created. 'projection' takes out only
+    the part of a across the line of w: a strength keeps its sense and its component along
+    w, and |a| never grows.
     """
+    if scheme not in RELAXATION_SCHEMES:
+        raise ValueError(f"relaxation_scheme must be one of {list(RELAXATION_SCHEMES)}, got {scheme!r}")
     w = np.stack([grad[7] - grad[5], grad[2] - grad[6], grad[3] - grad[1]])
     wn = np.linalg.norm(w, axis=0)
-    an = np.linalg.norm(alpha, axis=0)
     ok = wn > 1e-12 * np.max(wn, initial=0.0)
+    if scheme == "magnitude":
+        scale = np.linalg.norm(alpha, axis=0)[ok]
+    else:
+        scale = np.einsum("in,in->n", alpha[:, ok], w[:, ok]) / wn[ok]
     out = alpha.copy()
-    out[:, ok] = (1.0 - factor) * alpha[:, ok] + factor * an[ok] * w[:, ok] / wn[ok]
+    out[:, ok] = (1.0 - factor) * alpha[:, ok] + factor * scale * w[:, ok] / wn[ok]
     return out

@@ -7,7 +7,7 @@ from dataclasses import dataclass, replace
 
 from .. import _checks
 from ..geometry.rotor import SPACINGS
-from ..kernels.particles import PRECISIONS
+from ..kernels.particles import PRECISIONS, RELAXATION_SCHEMES
 from ..kernels.segments import CORE_MODELS
 from ..kernels.summation import SUMMATIONS
 from ..kernels.tree import DEFAULT_ORDER, DEFAULT_THETA, MAX_ORDER
@@ -94,6 +94,14 @@ class SolverSettings:
         fraction per 10 deg of rotation: 1 - 0.7^(dpsi/10 deg) per step (0.3 at 10 deg,
         0.16 at 5 deg, 0.66 at 30 deg), a rate per unit time, so that a time-step study
         does not change it.
+    relaxation_scheme = 'magnitude'
+        How a strength turns (kernels/particles.relax_to_vorticity): 'magnitude' keeps
+        its length and turns it to the local vorticity's direction, also when it points
+        against it (a root-vortex particle in the tip vortices' smoothed field is wiped out
+        or turned round, which changes the wake's circulation: at 5 deg it grows threefold
+        over 20 revolutions and C_T falls by 30 %); 'projection' keeps only its
+        component along the local vorticity's line, so no strength changes sense or
+        grows (docs/wake.md, "The 5 deg drift").
     max_wake_age_revs = 8
         Particles older than this are removed. In hover the far wake moves down about
         0.6 R per revolution, so 8 revolutions lie ~5 R below the disk, where a semi-infinite
@@ -156,6 +164,7 @@ class SolverSettings:
     integrator: str = "euler"
     stretching: str = "transposed"
     relaxation: float = 0.3
+    relaxation_scheme: str = "magnitude"
     free_wake: bool = True
     max_wake_age_revs: float | None = 8.0
     wake_fade_revs: float = 1.0
@@ -194,6 +203,7 @@ class SolverSettings:
         _checks.choice("integrator", self.integrator, INTEGRATORS)
         _checks.choice("stretching", self.stretching, STRETCHING)
         _checks.in_range("relaxation", self.relaxation, 0.0, 1.0)
+        _checks.choice("relaxation_scheme", self.relaxation_scheme, RELAXATION_SCHEMES)
         _checks.choice("root_vortex", self.root_vortex, ROOT_VORTEX)
         for name in ("free_wake", "blade_symmetry"):
             if not isinstance(getattr(self, name), bool):

@@ -610,7 +610,7 @@ class Simulation:
             # that adds nothing to the rate but damps the Cayley increment across it;
             # without it the 8 deg default run diverged at step 712 (docs/wake.md).
             p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching,
-                                        relaxation_per_step(s.relaxation, self.dt, self.omega), n)
+                                        relaxation_per_step(s.relaxation, self.dt, self.omega), n, s.relaxation_scheme)
         clock.mark("convection, stretching, relaxation")
         if self.corrector:
             pred = self.predicted_state(st, solved, new_nodes, p_pos, p_alpha)

@@ -76,16 +76,18 @@ def self_gradient(alpha, sigma2):
     return g
 
 
-def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_index: int):
+def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_index: int,
+                      relaxation_scheme: str = "magnitude"):
     """Strengths after one step of vortex stretching (Cayley map of the frozen gradient,
     kernels/particles.stretch_step) and Pedrizzetti relaxation towards the local vorticity.
 
     grad: (9, N) velocity gradient at the particles, each particle's own term included
-    (see self_gradient); relaxation: the fraction of this step (relaxation_per_step)."""
+    (see self_gradient); relaxation: the fraction of this step (relaxation_per_step);
+    relaxation_scheme: kernels/particles.relax_to_vorticity."""
     if scheme != "none":
         alpha = stretch_step(alpha, grad, dt, scheme)
     if relaxation > 0.0:
-        alpha = np.ascontiguousarray(relax_to_vorticity(alpha, grad, relaxation))
+        alpha = np.ascontiguousarray(relax_to_vorticity(alpha, grad, relaxation, relaxation_scheme))
     if not np.all(np.isfinite(alpha)):
         raise SolverDivergenceError(step_index, "particle state is not finite")
     return alpha

@@ -4,7 +4,7 @@ the kernel's gradient, as Simulation.advance calls it)."""
 import numpy as np
 import pytest
 
-from rotor_gym.kernels.particles import particles_on_targets, stretch_step
+from rotor_gym.kernels.particles import particles_on_targets, relax_to_vorticity, stretch_step
 from rotor_gym.wake.dynamics import relaxation_per_step, self_gradient, stretch_and_relax
 
 
@@ -89,3 +89,77 @@ def test_relaxation_is_a_rate_per_unit_time():
     assert relaxation_per_step(0.3, 3 * dt10, omega) == pytest.approx(1.0 - 0.7**3, rel=1e-14)
     assert relaxation_per_step(0.3, dt10, 0.0) == 0.3  # a fixed wing: per step
     assert relaxation_per_step(0.0, dt10, omega) == 0.0 and relaxation_per_step(1.0, dt10, omega) == 1.0
+
+
+def _unit(v):
+    return v / np.linalg.norm(v, axis=0)
+
+
+@pytest.mark.parametrize("scheme", ["magnitude", "projection"])
+def test_relaxation_leaves_a_strength_along_the_vorticity_alone_and_takes_out_the_part_across(scheme):
+    # one particle in the uniform vorticity w = curl u of u = (0, 0, x): w = (0, -1, 0)
+    g = np.zeros((9, 1))
+    g[6] = 1.0  # du_z/dx
+    w_hat = np.array([0.0, -1.0, 0.0])
+    along = np.array([[0.0], [-2.0], [0.0]])
+    assert np.array_equal(relax_to_vorticity(along, g, 0.3, scheme), along)
+    tilted = np.array([[1.0], [-2.0], [0.0]])  # 1 across the line, 2 along it
+    out = relax_to_vorticity(tilted, g, 0.3, scheme)[:, 0]
+    if scheme == "projection":  # the part across decays by 1 - f, the part along stays
+        assert out == pytest.approx([0.7, -2.0, 0.0], abs=1e-15)
+    else:  # (1 - f) a + f |a| w^
+        assert out == pytest.approx(0.7 * tilted[:, 0] + 0.3 * np.sqrt(5.0) * w_hat, abs=1e-15)
+
+
+def test_projection_never_turns_a_strength_round_nor_lengthens_it():
+    pos, alpha, sigma2 = _cloud(200, 3)
+    g = _gradient(pos, alpha, sigma2)
+    w = np.stack([g[7] - g[5], g[2] - g[6], g[3] - g[1]])
+    for f in (0.1, 0.5, 1.0):
+        new = relax_to_vorticity(alpha, g, f, "projection")
+        assert np.all(np.linalg.norm(new, axis=0) <= np.linalg.norm(alpha, axis=0) * (1 + 1e-12))
+        before, after = np.einsum("in,in->n", alpha, w), np.einsum("in,in->n", new, w)
+        assert np.all(before * after >= 0.0)  # the sense along the local vorticity is kept
+    with pytest.raises(ValueError, match="relaxation_scheme"):
+        relax_to_vorticity(alpha, g, 0.3, "direction")
+
+
+def _coaxial_rings(n_per_ring=40, sigma=0.3):
+    """A strong vortex ring (circulation 1, radius 1) and, inside it in the same plane, a weak
+    ring of the opposite sense (-0.1, radius 0.75) whose particles lie in the strong ring's
+    smoothed vorticity: the inner part of a rotor wake, a root vortex beside the tip vortex."""
+    rings = [(1.0, 1.0), (0.75, -0.1)]
+    pos, alpha = [], []
+    for radius, gamma in rings:
+        th = 2 * np.pi * (np.arange(n_per_ring) + 0.5) / n_per_ring
+        dl = 2 * np.pi * radius / n_per_ring
+        pos.append(np.stack([radius * np.cos(th), radius * np.sin(th), np.zeros_like(th)]))
+        alpha.append(gamma * dl * np.stack([-np.sin(th), np.cos(th), np.zeros_like(th)]))
+    return np.concatenate(pos, axis=1), np.concatenate(alpha, axis=1), np.full(2 * n_per_ring, sigma**2)
+
+
+def _ring_circulations(pos, alpha, n_per_ring):
+    r = np.hypot(pos[0], pos[1])
+    a_theta = (-alpha[0] * pos[1] + alpha[1] * pos[0]) / r
+    circ = a_theta / (2 * np.pi * r)
+    return circ[:n_per_ring].sum(), circ[n_per_ring:].sum()
+
+
+@pytest.mark.parametrize("scheme", ["magnitude", "projection"])
+def test_relaxation_keeps_each_rings_circulation_in_an_axisymmetric_wake(scheme):
+    # Kelvin: with the vorticity azimuthal everywhere (axisymmetry), each ring keeps its
+    # circulation; the solver's step (stretch_and_relax, positions held) relaxing 20 times
+    n = 40
+    pos, alpha, sigma2 = _coaxial_rings(n)
+    c0 = _ring_circulations(pos, alpha, n)
+    for _ in range(20):
+        alpha = stretch_and_relax(alpha, _gradient(pos, alpha, sigma2), 1e-3, "none", 0.3, 0, scheme)
+    c = _ring_circulations(pos, alpha, n)
+    if scheme == "projection":
+        assert c == pytest.approx(c0, rel=1e-12)
+    else:
+        # the old default wipes the weak ring out (exactly against the local vorticity, each
+        # step leaves (2f - 1) of it; slightly off the line it is turned round), so the
+        # pair's total circulation rises from 0.9 to 1 (the 5 deg drift, docs/wake.md)
+        assert abs(c[1]) < 1e-6 * abs(c0[1])
+        assert c[0] == pytest.approx(c0[0], rel=1e-12)

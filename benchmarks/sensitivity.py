@@ -6,7 +6,8 @@ wake models and a wake that converges, item 2).
 
 Each NAME=VALUE is one run of the Caradonna-Tung rotor at the solver defaults with that one
 setting changed (the defaults themselves with `defaults`); the converged figure is the mean
-of revolutions 11-20 with the scatter of the revolution means. Writes
+of revolutions 11-20 with the scatter of the revolution means, and the wake's azimuthal
+circulation about the shaft at the end of every revolution (rotor_gym.studies.wake_circulation). Writes
 benchmarks/results/sensitivity_<collective>deg[_z<height>].json after every run (command, commit,
 machine, each run's settings, revolution means, wall time), so an interrupted study keeps
 what it computed.
@@ -27,7 +28,7 @@ from rotor_gym.geometry.presets import get_rotor
 from rotor_gym.io.files import write_json
 from rotor_gym.solver.settings import SolverSettings
 from rotor_gym.solver.uvlm import Simulation
-from rotor_gym.studies import revolution_means
+from rotor_gym.studies import revolution_means, wake_circulation
 
 
 def _change(text: str) -> dict:
@@ -62,8 +63,15 @@ def main(argv=None) -> int:
         sim = Simulation(get_rotor("caradonna-tung"), args.collective, SolverSettings(**change),
                          height_over_R=args.height)
         n = sim.steps_per_revolution
+        circulation = []  # the wake's azimuthal circulation at the end of every revolution
+
+        def each_step(sim, loads, n=n, circulation=circulation):
+            if sim.state.step_index % n == 0:
+                p = sim.particles()
+                circulation.append(wake_circulation(p["pos"], p["alpha"], sim.R))
+
         try:
-            res = sim.run(args.revolutions)
+            res = sim.run(args.revolutions, callback=each_step)
             ct, run = np.asarray(res.CT_history), {"n_particles": res.n_particles, "wall_time_s": res.wall_time_s,
                                                    "max_particle_speed_over_tip": res.max_particle_speed_over_tip,
                                                    "n_ground_removed": res.n_ground_removed, "n_pruned": res.n_pruned}
@@ -80,6 +88,9 @@ def main(argv=None) -> int:
             "CT_mean_11_20": float(late.mean()) if complete else None,
             "scatter_11_20": float(late.std() / late.mean()) if complete else None,
             "drift_16_20_vs_11_15": float(revs[15:20].mean() / revs[10:15].mean() - 1.0) if complete else None,
+            "wake_circulation_total": [c["total"] for c in circulation],
+            "wake_circulation_by_band": [c["by_band"] for c in circulation],
+            "wake_circulation_bands_over_R": circulation[0]["bands_over_R"] if circulation else None,
             **run})
         write_json(out, record)
         last = record["runs"][-1]

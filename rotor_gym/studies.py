@@ -213,6 +213,28 @@ def revolution_means(ct_history, steps_per_rev: int) -> list[float]:
     return [float(v) for v in ct[: n * steps_per_rev].reshape(n, steps_per_rev).mean(axis=1)]
 
 
+RADIAL_BANDS_OVER_R = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, math.inf)
+
+
+def wake_circulation(pos, alpha, radius_m: float, bands_over_R=RADIAL_BANDS_OVER_R) -> dict:
+    """The azimuthal circulation of a particle wake about the shaft (the z axis through the
+    origin): the sum over particles of alpha_theta / (2 pi r), in all and in each radial band
+    [bands[i], bands[i+1]) of r/R (an infinite last edge is reported as None). A vortex ring of circulation G about the shaft gives G
+    however many particles carry it; in an axisymmetric inviscid wake Kelvin's theorem
+    keeps every ring's, so a steady wake's total changes only by what is shed and removed.
+    pos, alpha: (3, N) (Simulation.particles()); particles on the axis carry none."""
+    pos = np.asarray(pos, dtype=float)
+    alpha = np.asarray(alpha, dtype=float)
+    bands = np.asarray(bands_over_R, dtype=float)
+    r = np.hypot(pos[0], pos[1])
+    on = r > 1e-12 * max(radius_m, 1.0)
+    a_theta = (pos[0, on] * alpha[1, on] - pos[1, on] * alpha[0, on]) / r[on]
+    circ = a_theta / (2.0 * np.pi * r[on])
+    band_sums, _ = np.histogram(r[on] / radius_m, bins=bands, weights=circ)
+    return {"total": float(circ.sum()), "bands_over_R": [float(b) if math.isfinite(b) else None for b in bands],
+            "by_band": [float(v) for v in band_sums]}
+
+
 def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, core_sizes=(None,),
                      revolutions: float = 10.0, settings=None, out_dir=None, progress: bool = False,
                      provenance: dict | None = None) -> dict:

@@ -5,7 +5,8 @@ wake models and a wake that converges, item 2).
         buffer_wake_age_deg=40 max_wake_age_revs=12 [--collective 8] [--revolutions 20] [--height Z_OVER_R]
 
 Each NAME=VALUE is one run of the Caradonna-Tung rotor at the solver defaults with that one
-setting changed (the defaults themselves with `defaults`); the converged figure is the mean
+setting changed (NAME=VALUE,NAME=VALUE changes several together; the defaults themselves
+with `defaults`); the converged figure is the mean
 of revolutions 11-20 with the scatter of the revolution means, and the wake's azimuthal
 circulation about the shaft at the end of every revolution (rotor_gym.studies.wake_circulation). Writes
 benchmarks/results/sensitivity_<collective>deg[_z<height>].json after every run (command, commit,
@@ -32,22 +33,25 @@ from rotor_gym.studies import revolution_means, wake_circulation
 
 
 def _change(text: str) -> dict:
+    """{} for 'defaults', else the settings of NAME=VALUE[,NAME=VALUE...]."""
     if text == "defaults":
         return {}
-    name, sep, value = text.partition("=")
-    if not sep or name not in SolverSettings.__dataclass_fields__:
-        raise SystemExit(f"sensitivity: {text!r} is not NAME=VALUE with NAME a SolverSettings field")
-    try:
-        parsed = ast.literal_eval(value)
-    except (ValueError, SyntaxError):
-        parsed = value
-    SolverSettings(**{name: parsed})  # refuses a bad value, naming the field
-    return {name: parsed}
+    change = {}
+    for item in text.split(","):
+        name, sep, value = item.partition("=")
+        if not sep or name not in SolverSettings.__dataclass_fields__:
+            raise SystemExit(f"sensitivity: {item!r} is not NAME=VALUE with NAME a SolverSettings field")
+        try:
+            change[name] = ast.literal_eval(value)
+        except (ValueError, SyntaxError):
+            change[name] = value
+    SolverSettings(**change)  # refuses a bad value, naming the field
+    return change
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("changes", nargs="+", help="NAME=VALUE (a SolverSettings field) or 'defaults'")
+    p.add_argument("changes", nargs="+", help="NAME=VALUE[,NAME=VALUE...] (SolverSettings fields) or 'defaults'")
     p.add_argument("--collective", type=float, default=8.0)
     p.add_argument("--revolutions", type=float, default=20.0)
     p.add_argument("--height", type=float, default=None, help="hub height over R above a ground (default: none)")

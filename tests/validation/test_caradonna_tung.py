@@ -74,3 +74,26 @@ def test_convergence_doubling_spanwise_rings_and_halving_the_step():
     base = Simulation(get_rotor("caradonna-tung"), 8.0).run(10.0)
     fine = Simulation(get_rotor("caradonna-tung"), 8.0, SolverSettings(n_spanwise=24, dpsi_deg=5.0)).run(10.0)
     assert abs(fine.CT / base.CT - 1.0) < 0.03
+
+
+def _revolution_means_11_to_20(collective, settings):
+    sim = Simulation(get_rotor("caradonna-tung"), collective, settings)
+    ct = np.asarray(sim.run(20.0).CT_history)
+    return ct[: 20 * sim.steps_per_revolution].reshape(20, -1).mean(axis=1)[10:]
+
+
+def test_projection_relaxation_converges_at_5_deg_and_scales_with_collective_as_bemt():
+    """relaxation_scheme="projection" (not the default yet, docs/wake.md): 20 revolutions at
+    5 and 8 deg (about 3 minutes each on one core). The 5 deg run settles (revolutions 16-20
+    within 2 % of 11-15; the magnitude scheme falls 8 %), and C_T(5)/C_T(8) is within 10 % of
+    blade-element momentum theory's (with tip loss), a ratio that hardly depends on the lift
+    slope the inviscid lattice lacks."""
+    from rotor_gym.theory.bemt import bemt
+
+    settings = SolverSettings(relaxation_scheme="projection")
+    five = _revolution_means_11_to_20(5.0, settings)
+    eight = _revolution_means_11_to_20(8.0, settings)
+    assert abs(five[5:].mean() / five[:5].mean() - 1.0) < 0.02
+    rotor = get_rotor("caradonna-tung")
+    theory = bemt(rotor, 5.0).CT / bemt(rotor, 8.0).CT
+    assert abs((five.mean() / eight.mean()) / theory - 1.0) < 0.10

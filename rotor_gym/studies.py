@@ -219,10 +219,11 @@ RADIAL_BANDS_OVER_R = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, math.inf)
 def wake_circulation(pos, alpha, radius_m: float, bands_over_R=RADIAL_BANDS_OVER_R) -> dict:
     """The azimuthal circulation of a particle wake about the shaft (the z axis through the
     origin): the sum over particles of alpha_theta / (2 pi r), in all and in each radial band
-    [bands[i], bands[i+1]) of r/R (an infinite last edge is reported as None). A vortex ring of circulation G about the shaft gives G
-    however many particles carry it; in an axisymmetric inviscid wake Kelvin's theorem
-    keeps every ring's, so a steady wake's total changes only by what is shed and removed.
-    pos, alpha: (3, N) (Simulation.particles()); particles on the axis carry none."""
+    [bands[i], bands[i+1]) of r/R (an infinite last edge is reported as None). A vortex ring
+    of circulation G about the shaft gives G however many particles carry it; in an
+    axisymmetric inviscid wake Kelvin's theorem keeps every ring's, so a steady wake's total
+    changes only by what is shed and removed. pos, alpha: (3, N) (Simulation.particles());
+    particles on the axis carry none."""
     pos = np.asarray(pos, dtype=float)
     alpha = np.asarray(alpha, dtype=float)
     bands = np.asarray(bands_over_R, dtype=float)

@@ -98,10 +98,10 @@ class SolverSettings:
         How a strength turns (kernels/particles.relax_to_vorticity): 'magnitude' keeps
         its length and turns it to the local vorticity's direction, also when it points
         against it (a root-vortex particle in the tip vortices' smoothed field is wiped out
-        or turned round, which changes the wake's circulation: at 5 deg it grows threefold
-        over 20 revolutions and C_T falls by 30 %); 'projection' keeps only its
-        component along the local vorticity's line, so no strength changes sense or
-        grows (docs/wake.md, "The 5 deg drift").
+        or turned round, which changes the wake's circulation: at 5 deg it grows from -25
+        to -67 m^2/s between revolutions 10 and 20 and C_T falls by 30 %); 'projection'
+        keeps only its component along the local vorticity's line, so no strength changes
+        sense or grows (docs/wake.md, "The 5 deg drift is the relaxation ...").
     max_wake_age_revs = 8
         Particles older than this are removed. In hover the far wake moves down about
         0.6 R per revolution, so 8 revolutions lie ~5 R below the disk, where a semi-infinite

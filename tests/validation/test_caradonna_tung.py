@@ -84,7 +84,7 @@ def _revolution_means_11_to_20(collective, settings):
 
 def test_projection_relaxation_converges_at_5_deg_and_scales_with_collective_as_bemt():
     """relaxation_scheme="projection" (not the default yet, docs/wake.md): 20 revolutions at
-    5 and 8 deg (about 3 minutes each on one core). The 5 deg run settles (revolutions 16-20
+    5 and 8 deg (212 s for both on a 2-core AMD EPYC). The 5 deg run settles (revolutions 16-20
     within 2 % of 11-15; the magnitude scheme falls 8 %), and C_T(5)/C_T(8) is within 10 % of
     blade-element momentum theory's (with tip loss), a ratio that hardly depends on the lift
     slope the inviscid lattice lacks."""

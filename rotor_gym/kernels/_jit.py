@@ -3,8 +3,9 @@
 Every kernel is one serial numba function (`cache=True`, `nogil=True`) over a range of
 target blocks; `run_blocks` splits the blocks among a few Python threads, each calling
 the compiled kernel on its own range with the GIL released. A target's result does not
-depend on which block, thread or vector lane computes it (each target's sum runs over
-the sources in their order), so a run gives the same bits on one thread or several.
+depend on which thread or vector lane computes it (each target's sum runs over the
+sources in their order, and the blocks are fixed by the block size, a compile-time
+constant), so a run gives the same bits on one thread or several.
 
 Why not numba's `parallel=True`: a prange kernel compiled in this process and the same
 kernel loaded from numba's on-disk cache gave results that differed in the last bits

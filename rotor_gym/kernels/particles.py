@@ -153,10 +153,15 @@ def with_images(pos, alpha, sig2):
 
 PRECISIONS = ("float64", "float32")
 _CONSTANTS = {p: np.array([0.0, 0.5, 1.0, 2.5, 3.5, 3.0], dtype=p) for p in PRECISIONS}
-# one compiled twin per precision; targets per block measured on this project's AVX-512
-# machine at N = 8000 (interactions/s, medians): float64 8: 0.85e9, 16: 0.87e9;
-# float32 16: 1.69e9, 32: 1.91e9, 64: 1.95e9
-_BLOCKS = {"float64": 2 * BLOCK, "float32": 8 * BLOCK}
+# one compiled twin per precision. Targets per block, interactions/s at N = 8000 (medians):
+# on an AVX-512 Xeon float64 8: 0.85e9, 16: 0.87e9, float32 16: 1.69e9, 32: 1.91e9, 64: 1.95e9;
+# on a 2-core AVX2 EPYC, float64 against the full-fastmath reference loop in the same process,
+# two threads, 8 / 16 / 32 / 48 / 64: 0.69 / 0.81 / 0.88 / 0.92 / 0.92x (one thread 0.68 / 0.81 /
+# 0.90 / 0.92 / 0.93x): more targets per block spread each source's loads over more of them.
+# 64 is also the tree's leaf size. A target that needs no gradient but shares a block with
+# one that does is summed by the gradient loop, so the bits depend on the block size (a
+# compile-time constant), never on the threads.
+_BLOCKS = {"float64": 8 * BLOCK, "float32": 8 * BLOCK}
 _KERNELS = {p: kernel(with_constants(_particles_on_targets, "_" + p, block=_BLOCKS[p])) for p in PRECISIONS}
 
 

@@ -10,7 +10,7 @@ import time
 from . import __version__
 from .fidelity import FIDELITIES as FIDELITY_NAMES
 from .errors import SolverDivergenceError
-from .kernels.particles import PRECISIONS
+from .kernels.particles import PRECISIONS, RELAXATION_SCHEMES
 from .wake.convection import INTEGRATORS
 
 EXIT_BAD_INPUT = 2  # a ValueError: the message names the field, its value and the allowed range
@@ -378,7 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--core-growth", choices=("on", "off"), default=None,
                    help="grow the wake's cores with age, Squire / Bhagwat-Leishman (default: on with --wake panel; "
                         "on with the vorton wake grows its buffer filaments and its particles)")
-    h.add_argument("--relaxation-scheme", choices=("magnitude", "projection"), default=None,
+    h.add_argument("--relaxation-scheme", choices=RELAXATION_SCHEMES, default=None,
                    help="how the particles' strengths are relaxed towards the local vorticity: keeping their "
                         "length (magnitude, the default) or only their component along it (projection)")
     h.add_argument("--wake-revolutions", type=float, default=20.0,

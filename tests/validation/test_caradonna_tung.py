@@ -77,9 +77,10 @@ def test_convergence_doubling_spanwise_rings_and_halving_the_step():
 
 
 def _revolution_means_11_to_20(collective, settings):
+    from rotor_gym.studies import revolution_means
+
     sim = Simulation(get_rotor("caradonna-tung"), collective, settings)
-    ct = np.asarray(sim.run(20.0).CT_history)
-    return ct[: 20 * sim.steps_per_revolution].reshape(20, -1).mean(axis=1)[10:]
+    return np.asarray(revolution_means(sim.run(20.0).CT_history, sim.steps_per_revolution)[10:20])
 
 
 def test_projection_relaxation_converges_at_5_deg_and_scales_with_collective_as_bemt():

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from rotor_gym.kernels.particles import particles_on_targets, relax_to_vorticity, stretch_step
+from rotor_gym.studies import wake_circulation
 from rotor_gym.wake.dynamics import relaxation_per_step, self_gradient, stretch_and_relax
 
 
@@ -139,10 +140,8 @@ def _coaxial_rings(n_per_ring=40, sigma=0.3):
 
 
 def _ring_circulations(pos, alpha, n_per_ring):
-    r = np.hypot(pos[0], pos[1])
-    a_theta = (-alpha[0] * pos[1] + alpha[1] * pos[0]) / r
-    circ = a_theta / (2 * np.pi * r)
-    return circ[:n_per_ring].sum(), circ[n_per_ring:].sum()
+    return tuple(wake_circulation(pos[:, sl], alpha[:, sl], 1.0)["total"]
+                 for sl in (slice(0, n_per_ring), slice(n_per_ring, None)))
 
 
 @pytest.mark.parametrize("scheme", ["magnitude", "projection"])

@@ -17,6 +17,11 @@ def make_id(env_id: str = ENV_ID) -> str:
 
 
 MAKE_ID = make_id(ENV_ID)
+
+# how a policy meets the task (its decision interval, shaping and time limit): a model is
+# evaluated with the interface it was trained with, the task itself (fidelity aside:
+# gusts, mass variation) is what the evaluation asks for
+AGENT_INTERFACE = ("control_interval_steps", "shaping_gamma", "max_flight_time_s")
 HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams" / "ppo.yml"
 
 

@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.common import ENV_ID, limit_threads, machine, make_id, provenance
+from agents.common import AGENT_INTERFACE, ENV_ID, limit_threads, machine, make_id, provenance
 from rotor_gym.fidelity import ENV_FIDELITIES
 
 EVAL_SEED_START = 1000
@@ -57,14 +57,17 @@ def parse_settings(items) -> dict:
 
 
 def trained_env(model: Path | None) -> tuple[str, dict]:
-    """The env id and env_kwargs of the run.json beside a model (what it was trained on:
-    preset, decision interval, shaping); the agents' registered task without one."""
+    """The env id, preset and agent interface (decision interval, shaping, time limit) of the
+    run.json beside a model; the agents' registered task without one. What the model met in
+    training besides (gusts, mass variation: `train_ppo --set`) is not carried over: the
+    evaluation's task is what --set asks for."""
     import json
 
     run = model.with_name("run.json") if model is not None else None
     if run is not None and run.exists():
         record = json.loads(run.read_text())
-        return record.get("env_id", ENV_ID), dict(record.get("env_kwargs") or {})
+        kwargs = record.get("env_kwargs") or {}
+        return record.get("env_id", ENV_ID), {k: v for k, v in kwargs.items() if k == "fidelity" or k in AGENT_INTERFACE}
     return ENV_ID, {}
 
 

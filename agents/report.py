@@ -22,12 +22,11 @@ import re
 import sys
 from pathlib import Path
 
+from agents.common import AGENT_INTERFACE
+
 SEED_ROW = re.compile(r"^(?P<algo>.+)_seed(?P<seed>\d+)(?P<kind>_best)?$")
 SEED_METRICS = ("success_rate", "touchdown_speed_mean_m_s", "return_mean", "time_to_land_mean_s")
 
-
-# how a policy meets the task, which may differ between the rows of one table
-AGENT_INTERFACE = ("control_interval_steps", "shaping_gamma", "max_flight_time_s")
 
 
 def _task(record) -> dict:

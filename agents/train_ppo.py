@@ -3,14 +3,20 @@
     python -m agents.train_ppo --seed 0 --out runs/ppo_seed0
 
 Hyperparameters come from agents/hyperparams/ppo.yml (the file rl-zoo3 reads too);
---timesteps and --fidelity override it. The run writes into --out:
+--timesteps, --fidelity and --set (a LandingConfig field: gusts, mass variation) override it;
+--max-wall-time stops the run after that many seconds of training, whatever its step count
+(for comparisons at equal wall time; the time the evaluation callback spends is not counted,
+so that a policy that hovers through its evaluations is not charged for them). The run
+writes into --out:
 
     model.zip, vecnormalize.pkl      the final policy and its observation statistics
     best_model.zip, best_vecnormalize.pkl   the best policy seen by the evaluation callback
     checkpoints/                     every --checkpoint-freq steps, each with its statistics
     evaluations.npz                  EvalCallback's log (returns, lengths, successes)
     tb/                              TensorBoard logs
-    run.json                         seed, hyperparameters, steps, wall time, machine
+    run.json                         seed, hyperparameters, steps, wall time (in all, in
+                                     evaluations, and the training time at the end of every
+                                     rollout), machine
 
 Resume with --resume OUT/checkpoints/ppo_<N>_steps.zip: the statistics saved beside it
 are loaded and training goes on to --timesteps in total.
@@ -33,6 +39,10 @@ def parse_args(argv=None):
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timesteps", type=int, default=None, help="total environment steps (default: the yml's n_timesteps)")
     p.add_argument("--fidelity", default=None, choices=ENV_FIDELITIES, help="default: the yml's env_kwargs")
+    p.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                   help="a LandingConfig field to train with, e.g. --set gust_max_m_s=1 --set mass_variation=0.1")
+    p.add_argument("--max-wall-time", type=float, default=None, metavar="SECONDS",
+                   help="stop after this many seconds of training (the model and statistics are saved as at the end)")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--n-envs", type=int, default=None, help="SubprocVecEnv workers (default: the yml's n_envs)")
     p.add_argument("--threads-per-env", type=int, default=None, help="numba threads per worker (default: cores // n_envs)")
@@ -57,6 +67,14 @@ def parse_args(argv=None):
         v = getattr(args, name)
         if v is not None and v < 1:
             p.error(f"--{name.replace('_', '-')}={v} must be >= 1")
+    if args.max_wall_time is not None and not args.max_wall_time > 0:
+        p.error(f"--max-wall-time={args.max_wall_time} must be > 0 seconds")
+    from agents.evaluate import parse_settings
+
+    try:
+        args.settings = parse_settings(args.set)
+    except ValueError as exc:
+        p.error(str(exc))
     return args
 
 
@@ -82,6 +100,7 @@ def train(args) -> dict:
     env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
     if args.fidelity is not None:
         env_kwargs["fidelity"] = args.fidelity
+    env_kwargs.update(args.settings)
     n_envs = args.n_envs or int(hp.pop("n_envs", 1))
     hp.pop("n_envs", None)
     timesteps = args.timesteps or hp["n_timesteps"]
@@ -127,6 +146,41 @@ def train(args) -> dict:
         model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0, tensorboard_log=str(out / "tb"), **hp)
     eval_env = VecNormalize(eval_env, training=False, norm_reward=False, gamma=gamma, **{k: v for k, v in normalize.items() if k != "norm_reward"})
 
+    class TimedEval(EvalCallback):
+        """EvalCallback that adds up the wall time it spends."""
+
+        seconds = 0.0
+
+        def _on_step(self) -> bool:
+            t = time.perf_counter()
+            try:
+                return super()._on_step()
+            finally:
+                self.seconds += time.perf_counter() - t
+
+    class WallClock(BaseCallback):
+        """Training time (wall time less the evaluations'): logged at the end of every
+        rollout, and the run stops at --max-wall-time."""
+
+        def __init__(self):
+            super().__init__()
+            self.log, self.stopped = [], False
+
+        def _on_training_start(self) -> None:
+            self.t0 = time.perf_counter()
+
+        def elapsed(self) -> float:
+            return time.perf_counter() - self.t0 - eval_cb.seconds
+
+        def _on_step(self) -> bool:
+            if args.max_wall_time is not None and self.elapsed() >= args.max_wall_time:
+                self.stopped = True
+                return False
+            return True
+
+        def _on_rollout_end(self) -> None:
+            self.log.append([int(self.num_timesteps), round(self.elapsed(), 3)])
+
     class SaveBestStatistics(BaseCallback):
         """Saves the VecNormalize statistics beside each new best model."""
 
@@ -135,7 +189,7 @@ def train(args) -> dict:
                 venv.save(tmp)
             return True
 
-    eval_cb = EvalCallback(eval_env, n_eval_episodes=args.eval_episodes, eval_freq=max(args.eval_freq // n_envs, 1),
+    eval_cb = TimedEval(eval_env, n_eval_episodes=args.eval_episodes, eval_freq=max(args.eval_freq // n_envs, 1),
                            log_path=str(out), best_model_save_path=str(out), deterministic=True,
                            callback_on_new_best=SaveBestStatistics(), verbose=0)
     ckpt_cb = CheckpointCallback(save_freq=max(args.checkpoint_freq // n_envs, 1), save_path=str(out / "checkpoints"),
@@ -145,9 +199,10 @@ def train(args) -> dict:
     remaining = timesteps - model.num_timesteps
     if remaining <= 0:
         raise ValueError(f"--timesteps={timesteps} is not above the checkpoint's {model.num_timesteps} steps")
+    clock = WallClock()
     t0 = time.perf_counter()
     try:
-        model.learn(total_timesteps=remaining, callback=CallbackList([ckpt_cb, eval_cb]), tb_log_name=f"ppo_seed{args.seed}",
+        model.learn(total_timesteps=remaining, callback=CallbackList([clock, ckpt_cb, eval_cb]), tb_log_name=f"ppo_seed{args.seed}",
                     reset_num_timesteps=args.resume is None, progress_bar=not args.no_progress)
     finally:
         wall = time.perf_counter() - t0
@@ -160,7 +215,9 @@ def train(args) -> dict:
     best = float(eval_cb.best_mean_reward)
     record = {
         "env_id": ENV_ID, "algo": "ppo", "seed": args.seed, "timesteps": int(model.num_timesteps),
-        "wall_time_s": wall, "n_envs": n_envs, "numba_threads_per_env": threads, "vec_env": args.vec_env,
+        "wall_time_s": wall, "evaluation_time_s": eval_cb.seconds, "training_time_s": wall - eval_cb.seconds,
+        "max_wall_time_s": args.max_wall_time, "stopped_by_wall_time": clock.stopped,
+        "training_time_at_steps": clock.log, "n_envs": n_envs, "numba_threads_per_env": threads, "vec_env": args.vec_env,
         "env_kwargs": env_kwargs, "hyperparams": {k: (repr(v) if callable(v) else v) for k, v in hp.items()},
         "policy": policy, "normalize": normalize, "hyperparams_file": str(args.hyperparams),
         "resumed_from": str(args.resume) if args.resume else None,

@@ -263,3 +263,56 @@ def test_report_gives_mean_and_spread_across_training_seeds_and_plots_their_curv
     assert main(files + ["--json", str(out), "--curves", str(tmp_path / "curves.png")]) == 0
     assert json.loads(out.read_text())["across_seeds"]["ppo"]["seeds"] == [0, 1, 2]
     assert (tmp_path / "curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_max_wall_time_stops_training_on_its_training_time_and_set_trains_on_a_harder_task(tmp_path):
+    """--max-wall-time ends a run on training time (evaluations not counted), whatever
+    --timesteps says; --set changes the task trained on, and the evaluation does not
+    inherit it (it evaluates the task it is asked for)."""
+    out = tmp_path / "timed"
+    argv = ["--seed", "1", "--timesteps", "1000000", "--n-steps", "64", "--n-envs", "2", "--fidelity", "bemt",
+            "--eval-freq", "128", "--eval-episodes", "1", "--checkpoint-freq", "100000", "--out", str(out),
+            "--no-progress", "--allow-dirty", "--vec-env", "dummy", "--max-wall-time", "3",
+            "--set", "gust_max_m_s=0.5", "--set", "mass_variation=0.05"]
+    assert train_ppo.main(argv) == 0
+    run = json.loads((out / "run.json").read_text())
+    assert run["stopped_by_wall_time"] and run["timesteps"] < 1_000_000
+    assert run["training_time_s"] >= 3.0 and run["evaluation_time_s"] > 0
+    assert math.isclose(run["training_time_s"] + run["evaluation_time_s"], run["wall_time_s"])
+    log = np.array(run["training_time_at_steps"])
+    assert len(log) >= 2 and np.all(np.diff(log[:, 0]) > 0) and np.all(np.diff(log[:, 1]) > 0)
+    assert run["env_config"]["gust_max_m_s"] == 0.5 and run["env_config"]["mass_variation"] == 0.05
+    env_id, kwargs = evaluate.trained_env(out / "model.zip")
+    assert env_id == ENV_ID and kwargs == {"fidelity": "bemt"}
+    for bad in (["--max-wall-time", "0"], ["--set", "gust_max_m_s"]):
+        with pytest.raises(SystemExit):
+            train_ppo.parse_args(["--out", str(out)] + bad)
+
+
+def test_ladder_trains_three_arms_on_one_budget_and_reports_them(tmp_path):
+    """agents.ladder: the fine-tuning starts from the bemt model, gets the budget less the
+    pre-training's time, the vortex-only run the whole budget; four evaluations; the report
+    merges seeds and plots."""
+    from agents import ladder
+
+    out = tmp_path / "ladder_seed7"
+    argv = ["run", "--seed", "7", "--budget", "6", "--bemt-timesteps", "128", "--fidelity", "short-wake",
+            "--episodes", "1", "--eval-freq", "128", "--eval-episodes", "1", "--n-steps", "64", "--allow-dirty",
+            "--out", str(out)]
+    assert ladder.main(argv) == 0
+    rec = json.loads((out / "ladder.json").read_text())
+    runs = rec["runs"]
+    pre = runs["bemt"]["training_time_s"]
+    assert runs["fine_tune"]["initialised_from"].endswith("bemt/model.zip")
+    assert runs["fine_tune"]["stopped_by_wall_time"] and runs["vortex"]["stopped_by_wall_time"]
+    assert runs["fine_tune"]["training_time_s"] >= 6 - pre and runs["vortex"]["training_time_s"] >= 6
+    assert runs["bemt"]["env_kwargs"]["fidelity"] == "bemt" and runs["vortex"]["env_kwargs"]["fidelity"] == "short-wake"
+    assert {k: v["fidelity"] for k, v in rec["evaluations"].items()} == {
+        "bemt_zero_shot": "short-wake", "bemt_on_bemt": "bemt", "fine_tune": "short-wake", "vortex": "short-wake"}
+    assert ladder.main(["report", str(out), "--json", str(tmp_path / "ladder.json"),
+                        "--plot", str(tmp_path / "ladder.png")]) == 0
+    merged = json.loads((tmp_path / "ladder.json").read_text())
+    assert set(merged["results"]) == {f"{k}_seed7" for k in rec["evaluations"]}
+    assert (tmp_path / "ladder.png").stat().st_size > 1000
+    with pytest.raises(SystemExit):
+        ladder.main(["run", "--budget", "0", "--out", str(out)])

@@ -12,7 +12,7 @@ import argparse
 import sys
 
 from agents.common import STEP_ENV_ID, limit_threads
-from agents.evaluate import add_common_arguments, env_kwargs_for, make_env, parse_settings, report
+from agents.evaluate import add_common_arguments, evaluation_env, make_env, parse_settings, report
 
 
 def main(argv=None) -> int:
@@ -31,7 +31,7 @@ def main(argv=None) -> int:
     from rotor_gym.envs.controllers import FixedCollective, SinkRatePD
     from rotor_gym.evaluation import evaluate
 
-    env_kwargs = env_kwargs_for(None, args.fidelity, parse_settings(args.set))
+    env_kwargs = evaluation_env(None, args.fidelity, parse_settings(args.set))[1]
     env = make_env(STEP_ENV_ID, env_kwargs)  # the PD acts at every solver step, as designed
     seeds = range(args.seed_start, args.seed_start + args.episodes)
     makers = {"pd": lambda: SinkRatePD(env), "fixed": lambda: FixedCollective(env, args.fixed_offset)}

@@ -71,14 +71,15 @@ def trained_env(model: Path | None) -> tuple[str, dict]:
     return ENV_ID, {}
 
 
-def env_kwargs_for(model: Path | None, fidelity: str | None, overrides: dict | None = None) -> dict:
-    """The env_kwargs a model is evaluated with (trained_env); --fidelity overrides the preset."""
-    kwargs = trained_env(model)[1]
+def evaluation_env(model: Path | None, fidelity: str | None, overrides: dict | None = None) -> tuple[str, dict]:
+    """The env id and env_kwargs a model is evaluated with (trained_env); --fidelity
+    overrides the preset, --set adds to the task."""
+    env_id, kwargs = trained_env(model)
     if fidelity is not None:
         kwargs["fidelity"] = fidelity
     kwargs.setdefault("fidelity", "default")
     kwargs.update(overrides or {})
-    return kwargs
+    return env_id, kwargs
 
 
 def report(name_to_result: dict, args, extra: dict | None, env_id: str, env_kwargs: dict) -> dict:
@@ -112,8 +113,7 @@ def main(argv=None) -> int:
         vecnorm = args.model.with_name(stem)
     from rotor_gym.evaluation import SB3Policy, evaluate
 
-    env_id = trained_env(args.model)[0]
-    env_kwargs = env_kwargs_for(args.model, args.fidelity, parse_settings(args.set))
+    env_id, env_kwargs = evaluation_env(args.model, args.fidelity, parse_settings(args.set))
     env = make_env(env_id, env_kwargs)
     policy = SB3Policy(args.model, vecnorm, env=env)
     result = evaluate(env, policy, range(args.seed_start, args.seed_start + args.episodes), progress=True)

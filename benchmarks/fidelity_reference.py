@@ -23,7 +23,7 @@ import time
 
 from rotor_gym import SolverSettings
 from rotor_gym.bench import machine, source_revision
-from rotor_gym.fidelity import FIDELITIES, compare, measure
+from rotor_gym.fidelity import FIDELITIES, measure, measure_against
 from rotor_gym.io.files import write_json
 from sensitivity import _change  # benchmarks/sensitivity.py, beside this script
 
@@ -46,9 +46,7 @@ def main(argv) -> None:
     if args.presets:
         record["presets"] = {}
         for name, settings in FIDELITIES.items():
-            m = measure(settings.with_(**change))
-            m["error"] = compare(m, reference)
-            record["presets"][name] = m
+            record["presets"][name] = measure_against(settings.with_(**change), reference)
             record["wall_s"] = time.perf_counter() - t0
             write_json(args.out, record)
     print(json.dumps(record, indent=1))

@@ -21,7 +21,7 @@ import sys
 import time
 
 from rotor_gym.bench import machine, source_revision
-from rotor_gym.fidelity import FIDELITIES, compare, measure
+from rotor_gym.fidelity import FIDELITIES, measure_against
 from rotor_gym.io.files import write_json
 from sensitivity import _change  # benchmarks/sensitivity.py, beside this script
 
@@ -43,8 +43,8 @@ def main(argv) -> int:
               "candidates": [], **source_revision(), "machine": machine(),
               "command": "python benchmarks/preset_candidates.py " + " ".join(argv)}
     for change in changes:
-        m = measure(FIDELITIES[args.base].with_(**change), revolutions=args.revolutions, average_revs=args.average)
-        m["error"] = compare(m, reference)
+        m = measure_against(FIDELITIES[args.base].with_(**change), reference, revolutions=args.revolutions,
+                            average_revs=args.average)
         record["candidates"].append({"change": change, **m})
         record["wall_s"] = time.perf_counter() - t0
         write_json(args.out, record)

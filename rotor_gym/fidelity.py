@@ -134,6 +134,13 @@ def measure(settings, *, revolutions: float | None = None, average_revs: float |
     return out
 
 
+def measure_against(settings, reference: dict, **kwargs) -> dict:
+    """`measure` (same keywords), with its relative errors against `reference` as "error"."""
+    m = measure(settings, **kwargs)
+    m["error"] = compare(m, reference)
+    return m
+
+
 def env_steps_per_s(fidelity: str, steps: int = 400, seed: int = 0) -> float:
     """RotorGroundEffect-v0 steps/s at a preset, random actions, median of five blocks."""
     from .bench import env_step_rate
@@ -178,9 +185,8 @@ def fidelity_table(names=None, *, reference: dict | None = None, reference_revol
     rows = {}
     for n in names:
         say(f"preset {n}")
-        m = measure(FIDELITIES[n])
+        m = measure_against(FIDELITIES[n], reference)
         m["env_steps_per_s"] = env_steps_per_s(n, env_steps)
-        m["error"] = compare(m, reference)
         m["settings"] = {k: v for k, v in vars(FIDELITIES[n]).items()}
         rows[n] = m
     return {"machine": machine(), **source_revision(), "date": datetime.date.today().isoformat(), "reference": reference,

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from rotor_gym.cli import main
-from rotor_gym.fidelity import FIDELITIES, compare, developed_revolutions, preset
+from rotor_gym.fidelity import FIDELITIES, compare, developed_revolutions, measure, measure_against, preset
 
 
 def test_compare_gives_relative_errors_of_the_increments():
@@ -19,6 +19,17 @@ def test_compare_gives_relative_errors_of_the_increments():
     assert e["increment"]["0.75"] == pytest.approx(0.30 / 0.20 - 1.0)
     assert e["collective_slope"] == pytest.approx(-0.1)
     assert e["sink_rate_response"] == pytest.approx(-1.5)
+
+
+def test_a_preset_measured_against_itself_has_no_error():
+    """measure_against on the code path of `rotor-gym fidelity`: a preset measured twice is
+    deterministic, so its errors against its own first measurement are exactly zero, and the
+    figures it carries are measure's."""
+    kwargs = dict(revolutions=1.0, average_revs=0.5, heights=(1.0,))
+    ref = measure(FIDELITIES["short-wake"], **kwargs)
+    m = measure_against(FIDELITIES["short-wake"], ref, **kwargs)
+    assert m["CT_oge"] == ref["CT_oge"] and m["T_over_T_oge"] == ref["T_over_T_oge"]
+    assert m["error"] == {"CT_oge": 0.0, "increment": {"1": 0.0}, "collective_slope": 0.0, "sink_rate_response": 0.0}
 
 
 def test_presets_run_long_enough_for_the_start_up_transient():

@@ -150,10 +150,11 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment():
 
     from rotor_gym.evaluation import SB3Policy
 
-    from agents.evaluate import env_kwargs_for, trained_env
+    from agents.evaluate import evaluation_env
 
     shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0"
-    env = gym.make(trained_env(shipped / "model.zip")[0], **env_kwargs_for(shipped / "model.zip", None))  # what it was trained on
+    env_id, kwargs = evaluation_env(shipped / "model.zip", None)  # what it was trained on
+    env = gym.make(env_id, **kwargs)
     policy = SB3Policy(shipped / "model.zip", shipped / "vecnormalize.pkl", env=env)  # the final model
     v_safe = env.unwrapped.config.safe_touchdown_m_s
     for seed in (1000, 1001):  # the first evaluation seeds

@@ -21,8 +21,10 @@ thread each): the bemt policy on the vortex preset (zero-shot transfer) and on b
 learnt), the fine-tuned and the vortex-only final models, and writes OUT/ladder.json.
 
 `report` gathers several seeds' ladder.json into one table with the mean and spread across
-seeds (agents.report.across_seeds) and plots the training-time success rate of every run
-against training time, the fine-tuning curves starting where their bemt pre-training ended.
+seeds (agents.report.across_seeds), gives each arm's training time to its first training-time
+evaluation in which every episode landed softly (bemt pre-training included), and plots the
+training-time success rate of every run against training time, the fine-tuning curves
+starting where their bemt pre-training ended.
 """
 
 from __future__ import annotations
@@ -104,6 +106,18 @@ def _curve(run_dir: Path, offset: float = 0.0):
     return t, ev["successes"].mean(axis=1)
 
 
+def first_full_success_s(d: Path) -> dict:
+    """Training time (s, pre-training included) to each arm's first training-time evaluation
+    with every episode a soft landing; None if it never had one."""
+    pre = json.loads((d / "ladder.json").read_text())["runs"]["bemt"]["training_time_s"]
+    out = {}
+    for name, offset in (("vortex", 0.0), ("fine_tune", pre)):
+        t, s = _curve(d / name, offset)
+        hits = t[s >= 1.0]
+        out[name] = float(hits[0]) if hits.size else None
+    return out
+
+
 def plot(dirs, path) -> None:
     import matplotlib
 
@@ -120,6 +134,8 @@ def plot(dirs, path) -> None:
             t, s = _curve(d / name, offset)
             ax.plot(t, s, color=colour, lw=1, marker=".", alpha=0.8,
                     label=_label(name) if i == 0 else None)
+        t, s = _curve(d / "bemt")
+        ax.plot(t, s, color="C1", lw=0.8, ls="--", alpha=0.6, label="bemt pre-training, on bemt" if i == 0 else None)
         ax.plot([pre], [rec["evaluations"]["bemt_zero_shot"]["summary"]["success_rate"]], "s", color="C1", mfc="none",
                 label="bemt policy on the vortex preset (zero-shot, evaluation seeds)" if i == 0 else None)
         ax.axvline(pre, color="C1", lw=0.5, ls=":")
@@ -137,7 +153,7 @@ def _label(name: str) -> str:
 
 def report(args) -> dict:
     from agents.report import across_seeds
-    from rotor_gym.evaluation import format_table
+    from rotor_gym.evaluation import finite_or_none, format_table
     from rotor_gym.io.files import write_json
 
     rows, seeds, sources = {}, None, {}
@@ -150,15 +166,21 @@ def report(args) -> dict:
                 raise ValueError(f"{d} was evaluated on seeds {ev['seeds']}, the others on {seeds}")
             rows[f"{name}_seed{rec['seed']}"] = {"summary": ev["summary"], "fidelity": ev["fidelity"]}
         sources[str(d)] = {"budget_s": rec["budget_s"], "command": rec["command"],
-                           "git_commit": rec["runs"]["vortex"]["git_commit"]}
+                           "git_commit": rec["runs"]["vortex"]["git_commit"],
+                           "first_full_success_s": first_full_success_s(d),
+                           "timesteps": {k: r["timesteps"] for k, r in rec["runs"].items()},
+                           "training_time_s": {k: r["training_time_s"] for k, r in rec["runs"].items()}}
     nan = float("nan")
     print(format_table({k: {q: (nan if v is None else v) for q, v in r["summary"].items()} for k, r in rows.items()}))
     merged = {"seeds": seeds, "results": rows, "across_seeds": across_seeds(rows), "sources": sources}
+    for d, src in sources.items():
+        print(f"{d}: first evaluation with every episode soft, training time (s): "
+              + ", ".join(f"{k} {'never' if v is None else f'{v:.0f}'}" for k, v in src["first_full_success_s"].items()))
     for group, entry in merged["across_seeds"].items():
         print(f"{group} over seeds {entry['seeds']}: success {entry['success_rate']['mean']:.3f} "
               f"+- {entry['success_rate']['std']:.3f}")
     if args.json is not None:
-        write_json(args.json, merged)
+        write_json(args.json, finite_or_none(merged))  # a mean over a None (no landing) is NaN
     if args.plot is not None:
         plot(args.dirs, args.plot)
     return merged

@@ -118,7 +118,7 @@ def main(argv=None) -> int:
     p.add_argument("--curves", type=Path, default=None,
                    help="plot the learning curves of the runs beside the ALGO_seedN evaluation files here (PNG)")
     args = p.parse_args(argv)
-    from rotor_gym.evaluation import format_table
+    from rotor_gym.evaluation import finite_or_none, format_table
     from rotor_gym.io.files import write_json
 
     merged = merge(args.files)
@@ -130,7 +130,7 @@ def main(argv=None) -> int:
         print(f"{group} over seeds {entry['seeds']}: " + ", ".join(
             f"{m} {entry[m]['mean']:.4g} +- {entry[m]['std']:.2g}" for m in SEED_METRICS))
     if args.json is not None:
-        write_json(args.json, merged)
+        write_json(args.json, finite_or_none(merged))  # a mean over a None (no landing) is NaN
     if args.curves is not None:
         runs = [Path(f).parent for f in args.files
                 if SEED_ROW.match(Path(f).parent.name) and (Path(f).parent / "evaluations.npz").is_file()]

@@ -314,6 +314,9 @@ def test_ladder_trains_three_arms_on_one_budget_and_reports_them(tmp_path):
                         "--plot", str(tmp_path / "ladder.png")]) == 0
     merged = json.loads((tmp_path / "ladder.json").read_text())
     assert set(merged["results"]) == {f"{k}_seed7" for k in rec["evaluations"]}
+    first = merged["sources"][str(out)]["first_full_success_s"]
+    assert set(first) == {"vortex", "fine_tune"}
+    assert first["fine_tune"] is None or first["fine_tune"] >= pre  # the fine-tuning's clock starts after bemt
     assert (tmp_path / "ladder.png").stat().st_size > 1000
     with pytest.raises(SystemExit):
         ladder.main(["run", "--budget", "0", "--out", str(out)])

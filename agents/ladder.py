@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -56,8 +57,10 @@ def _evaluate(name: str, model: Path, fidelity: str, episodes: int, out: Path) -
     path = out / f"evaluation_{name}.json"
     cmd = [sys.executable, "-m", "agents.evaluate", "--model", str(model), "--name", name, "--fidelity", fidelity,
            "--episodes", str(episodes), "--seed-start", str(EVAL_SEED_START), "--threads", "1", "--json", str(path)]
+    root = str(Path(__file__).resolve().parents[1])  # where `agents` is importable from, whatever the cwd
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
     with open(out / f"evaluation_{name}.log", "w") as log:
-        subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT)
+        subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT, env=env)
     return json.loads(path.read_text())
 
 

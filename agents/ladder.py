@@ -109,10 +109,11 @@ def _curve(run_dir: Path, offset: float = 0.0):
     return t, ev["successes"].mean(axis=1)
 
 
-def first_full_success_s(d: Path) -> dict:
+def first_full_success_s(d: Path, rec: dict) -> dict:
     """Training time (s, pre-training included) to each arm's first training-time evaluation
-    with every episode a soft landing; None if it never had one."""
-    pre = json.loads((d / "ladder.json").read_text())["runs"]["bemt"]["training_time_s"]
+    with every episode a soft landing (d: a run's directory, rec: its ladder.json); None if it
+    never had one."""
+    pre = rec["runs"]["bemt"]["training_time_s"]
     out = {}
     for name, offset in (("vortex", 0.0), ("fine_tune", pre)):
         t, s = _curve(d / name, offset)
@@ -121,7 +122,8 @@ def first_full_success_s(d: Path) -> dict:
     return out
 
 
-def plot(dirs, path) -> None:
+def plot(records: dict, path) -> None:
+    """records: {run directory: its ladder.json}."""
     import matplotlib
 
     matplotlib.use("Agg")  # only in this plotting helper, which always writes a file
@@ -130,8 +132,7 @@ def plot(dirs, path) -> None:
     from rotor_gym.io.files import save_figure
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    for i, d in enumerate(dirs):
-        rec = json.loads((d / "ladder.json").read_text())
+    for i, (d, rec) in enumerate(records.items()):
         pre = rec["runs"]["bemt"]["training_time_s"]
         for name, colour, offset in (("vortex", "C0", 0.0), ("fine_tune", "C1", pre)):
             t, s = _curve(d / name, offset)
@@ -155,13 +156,13 @@ def _label(name: str) -> str:
 
 
 def report(args) -> dict:
-    from agents.report import across_seeds
-    from rotor_gym.evaluation import finite_or_none, format_table
+    from agents.report import across_seeds, print_summary
+    from rotor_gym.evaluation import finite_or_none
     from rotor_gym.io.files import write_json
 
+    records = {d: json.loads((d / "ladder.json").read_text()) for d in args.dirs}
     rows, seeds, sources = {}, None, {}
-    for d in args.dirs:
-        rec = json.loads((d / "ladder.json").read_text())
+    for d, rec in records.items():
         for name, ev in rec["evaluations"].items():
             if seeds is None:
                 seeds = ev["seeds"]
@@ -170,22 +171,18 @@ def report(args) -> dict:
             rows[f"{name}_seed{rec['seed']}"] = {"summary": ev["summary"], "fidelity": ev["fidelity"]}
         sources[str(d)] = {"budget_s": rec["budget_s"], "command": rec["command"],
                            "git_commit": rec["runs"]["vortex"]["git_commit"],
-                           "first_full_success_s": first_full_success_s(d),
+                           "first_full_success_s": first_full_success_s(d, rec),
                            "timesteps": {k: r["timesteps"] for k, r in rec["runs"].items()},
                            "training_time_s": {k: r["training_time_s"] for k, r in rec["runs"].items()}}
-    nan = float("nan")
-    print(format_table({k: {q: (nan if v is None else v) for q, v in r["summary"].items()} for k, r in rows.items()}))
     merged = {"seeds": seeds, "results": rows, "across_seeds": across_seeds(rows), "sources": sources}
+    print_summary(rows, merged["across_seeds"])
     for d, src in sources.items():
         print(f"{d}: first evaluation with every episode soft, training time (s): "
               + ", ".join(f"{k} {'never' if v is None else f'{v:.0f}'}" for k, v in src["first_full_success_s"].items()))
-    for group, entry in merged["across_seeds"].items():
-        print(f"{group} over seeds {entry['seeds']}: success {entry['success_rate']['mean']:.3f} "
-              f"+- {entry['success_rate']['std']:.3f}")
     if args.json is not None:
         write_json(args.json, finite_or_none(merged))  # a mean over a None (no landing) is NaN
     if args.plot is not None:
-        plot(args.dirs, args.plot)
+        plot(records, args.plot)
     return merged
 
 

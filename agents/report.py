@@ -28,7 +28,6 @@ SEED_ROW = re.compile(r"^(?P<algo>.+)_seed(?P<seed>\d+)(?P<kind>_best)?$")
 SEED_METRICS = ("success_rate", "touchdown_speed_mean_m_s", "return_mean", "time_to_land_mean_s")
 
 
-
 def _task(record) -> dict:
     """The task a record was evaluated on: fidelity and LandingConfig changes, without the
     agent's interface (decision interval, shaping, time limit)."""
@@ -76,6 +75,20 @@ def across_seeds(results: dict) -> dict:
     return out
 
 
+def print_summary(results: dict, across: dict) -> dict:
+    """Prints the table of results ({name: {"summary": ...}}; None as n/a) and the lines of
+    across_seeds; returns the rows as printed (None as NaN)."""
+    from rotor_gym.evaluation import format_table
+
+    nan = float("nan")
+    rows = {k: {q: (nan if v is None else v) for q, v in r["summary"].items()} for k, r in results.items()}
+    print(format_table(rows))
+    for group, entry in across.items():
+        print(f"{group} over seeds {entry['seeds']}: " + ", ".join(
+            f"{m} {entry[m]['mean']:.4g} +- {entry[m]['std']:.2g}" for m in SEED_METRICS))
+    return rows
+
+
 def plot_learning_curves(run_dirs, path) -> None:
     """Success rate and mean return of the training-time evaluations (evaluations.npz in each
     run directory) against training steps: every run, their mean and +- one standard deviation
@@ -118,17 +131,12 @@ def main(argv=None) -> int:
     p.add_argument("--curves", type=Path, default=None,
                    help="plot the learning curves of the runs beside the ALGO_seedN evaluation files here (PNG)")
     args = p.parse_args(argv)
-    from rotor_gym.evaluation import finite_or_none, format_table
+    from rotor_gym.evaluation import finite_or_none
     from rotor_gym.io.files import write_json
 
     merged = merge(args.files)
     merged["across_seeds"] = across_seeds(merged["results"])
-    nan = float("nan")
-    rows = {k: {q: (nan if v is None else v) for q, v in r["summary"].items()} for k, r in merged["results"].items()}
-    print(format_table(rows))
-    for group, entry in merged["across_seeds"].items():
-        print(f"{group} over seeds {entry['seeds']}: " + ", ".join(
-            f"{m} {entry[m]['mean']:.4g} +- {entry[m]['std']:.2g}" for m in SEED_METRICS))
+    rows = print_summary(merged["results"], merged["across_seeds"])
     if args.json is not None:
         write_json(args.json, finite_or_none(merged))  # a mean over a None (no landing) is NaN
     if args.curves is not None:

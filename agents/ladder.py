@@ -5,7 +5,7 @@ against PPO trained on that preset alone for the same training time.
     python -m agents.ladder report agents/results/ladder_seed* --json agents/results/ladder.json \\
         --plot agents/results/ladder.png
 
-`run` trains three policies with agents.train_ppo, one after the other so that each has the
+`run` trains three PPO policies with agents.train, one after the other so that each has the
 machine to itself, all on RotorGroundEffect-v1 (8 solver steps a decision):
 
     OUT/bemt       on fidelity="bemt" for --bemt-timesteps decisions, taking W seconds
@@ -13,7 +13,7 @@ machine to itself, all on RotorGroundEffect-v1 (8 solver steps a decision):
                    (the registered preset) for --budget - W seconds
     OUT/vortex     from scratch on --fidelity for --budget seconds
 
-"Seconds" are train_ppo's training time: the wall time of learning (rollouts and updates),
+"Seconds" are agents.train's training time: the wall time of learning (rollouts and updates),
 without the training-time evaluations and without the start-up (kernels loaded from the
 numba cache, the hover wake of each worker), which both vortex runs pay alike. Then it
 evaluates, on --episodes seeds from 1000 (agents.evaluate, two processes at a time, one numba
@@ -48,9 +48,9 @@ EVALUATIONS = (("bemt_zero_shot", "bemt", None), ("bemt_on_bemt", "bemt", "bemt"
 
 
 def _train(argv: list[str]) -> dict:
-    from agents import train_ppo
+    from agents import train
 
-    return train_ppo.train(train_ppo.parse_args(argv))
+    return train.train(train.parse_args(argv))
 
 
 def _evaluate(name: str, model: Path, fidelity: str, episodes: int, out: Path) -> dict:
@@ -100,9 +100,12 @@ def run(args) -> dict:
 
 
 def _curve(run_dir: Path, offset: float = 0.0):
-    """(training time, success rate) of a run's training-time evaluations."""
+    """(training time, success rate) of a run's training-time evaluations; empty for a run
+    that stopped before its first."""
     import numpy as np
 
+    if not (run_dir / "evaluations.npz").exists():
+        return np.empty(0), np.empty(0)
     ev = np.load(run_dir / "evaluations.npz")
     log = np.array(json.loads((run_dir / "run.json").read_text())["training_time_at_steps"], dtype=float)
     t = np.interp(ev["timesteps"], log[:, 0], log[:, 1]) + offset

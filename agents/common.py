@@ -22,13 +22,23 @@ MAKE_ID = make_id(ENV_ID)
 # evaluated with the interface it was trained with, the task itself (fidelity aside:
 # gusts, mass variation) is what the evaluation asks for
 AGENT_INTERFACE = ("control_interval_steps", "shaping_gamma", "max_flight_time_s")
-HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams" / "ppo.yml"
+ALGORITHMS = ("ppo", "sac")  # Stable-Baselines3 classes by their rl-zoo3 names
 
 
-def load_hyperparams(path=HYPERPARAMS, env_id: str = ENV_ID) -> dict:
-    """The rl-zoo3 entry for `env_id`, with its string fields turned into Python values."""
+def hyperparams_file(algo: str = "ppo") -> Path:
+    """agents/hyperparams/<algo>.yml, the file rl-zoo3 reads for that algorithm."""
+    if algo not in ALGORITHMS:
+        raise ValueError(f"algo={algo!r} is not one of {ALGORITHMS}")
+    return Path(__file__).resolve().parent / "hyperparams" / f"{algo}.yml"
+
+
+
+def load_hyperparams(path=None, env_id: str = ENV_ID, algo: str = "ppo") -> dict:
+    """The rl-zoo3 entry for `env_id` in `path` (default: the algorithm's file), with its
+    string fields turned into Python values."""
     import yaml
 
+    path = hyperparams_file(algo) if path is None else path
     with open(path) as fh:
         table = yaml.safe_load(fh)
     if env_id not in table:

@@ -1,4 +1,4 @@
-"""Evaluate a trained PPO model on the environment it was trained on (RotorGroundEffect-v1).
+"""Evaluate a trained PPO or SAC model on the environment it was trained on (RotorGroundEffect-v1).
 
     python -m agents.evaluate --model agents/results/ppo_seed0/model.zip --episodes 50
 
@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.common import AGENT_INTERFACE, ENV_ID, limit_threads, machine, make_id, provenance
+from agents.common import AGENT_INTERFACE, ALGORITHMS, ENV_ID, limit_threads, machine, make_id, provenance
 from rotor_gym.fidelity import ENV_FIDELITIES
 
 EVAL_SEED_START = 1000
@@ -56,19 +56,27 @@ def parse_settings(items) -> dict:
     return out
 
 
-def trained_env(model: Path | None) -> tuple[str, dict]:
-    """The env id, preset and agent interface (decision interval, shaping, time limit) of the
-    run.json beside a model; the agents' registered task without one. What the model met in
-    training besides (gusts, mass variation: `train_ppo --set`) is not carried over: the
-    evaluation's task is what --set asks for."""
+def training_record(model: Path | None) -> dict:
+    """The run.json beside a model (agents.train writes it), {} without one."""
     import json
 
     run = model.with_name("run.json") if model is not None else None
-    if run is not None and run.exists():
-        record = json.loads(run.read_text())
-        kwargs = record.get("env_kwargs") or {}
-        return record.get("env_id", ENV_ID), {k: v for k, v in kwargs.items() if k == "fidelity" or k in AGENT_INTERFACE}
-    return ENV_ID, {}
+    return json.loads(run.read_text()) if run is not None and run.exists() else {}
+
+
+def trained_algo(model: Path | None) -> str:
+    """The algorithm a model was trained with (its run.json's), PPO without a run.json."""
+    return training_record(model).get("algo", "ppo")
+
+
+def trained_env(model: Path | None) -> tuple[str, dict]:
+    """The env id, preset and agent interface (decision interval, shaping, time limit) of the
+    run.json beside a model; the agents' registered task without one. What the model met in
+    training besides (gusts, mass variation: `train --set`) is not carried over: the
+    evaluation's task is what --set asks for."""
+    record = training_record(model)
+    kwargs = record.get("env_kwargs") or {}
+    return record.get("env_id", ENV_ID), {k: v for k, v in kwargs.items() if k == "fidelity" or k in AGENT_INTERFACE}
 
 
 def evaluation_env(model: Path | None, fidelity: str | None, overrides: dict | None = None) -> tuple[str, dict]:
@@ -98,7 +106,8 @@ def report(name_to_result: dict, args, extra: dict | None, env_id: str, env_kwar
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--model", type=Path, required=True, help="a PPO .zip")
+    p.add_argument("--model", type=Path, required=True, help="a PPO or SAC .zip")
+    p.add_argument("--algo", choices=ALGORITHMS, default=None, help="default: the one in the model's run.json, else ppo")
     p.add_argument("--vecnormalize", type=Path, default=None,
                    help="its VecNormalize statistics (default: vecnormalize.pkl or best_vecnormalize.pkl beside the model)")
     p.add_argument("--name", default="ppo")
@@ -115,7 +124,7 @@ def main(argv=None) -> int:
 
     env_id, env_kwargs = evaluation_env(args.model, args.fidelity, parse_settings(args.set))
     env = make_env(env_id, env_kwargs)
-    policy = SB3Policy(args.model, vecnorm, env=env)
+    policy = SB3Policy(args.model, vecnorm, env=env, algo=args.algo or trained_algo(args.model))
     result = evaluate(env, policy, range(args.seed_start, args.seed_start + args.episodes), progress=True)
     env.close()
     report({args.name: result}, args, {"model": str(args.model), "vecnormalize": str(vecnorm)}, env_id, env_kwargs)

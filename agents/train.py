@@ -1,8 +1,10 @@
-"""Train PPO on RotorGroundEffect-v1 (the landing task: 8 solver steps a decision).
+"""Train PPO or SAC on RotorGroundEffect-v1 (the landing task: 8 solver steps a decision).
 
-    python -m agents.train_ppo --seed 0 --out runs/ppo_seed0
+    python -m agents.train --algo ppo --seed 0 --out runs/ppo_seed0
+    python -m agents.train --algo sac --seed 0 --out runs/sac_seed0
 
-Hyperparameters come from agents/hyperparams/ppo.yml (the file rl-zoo3 reads too);
+(`python -m agents.train_ppo` is `--algo ppo`.) Hyperparameters come from
+agents/hyperparams/<algo>.yml (the files rl-zoo3 reads too);
 --timesteps, --fidelity and --set (a LandingConfig field: gusts, mass variation) override it;
 --max-wall-time stops the run after that many seconds of training, whatever its step count
 (for comparisons at equal wall time; the time the evaluation callback spends is not counted,
@@ -12,14 +14,15 @@ writes into --out:
     model.zip, vecnormalize.pkl      the final policy and its observation statistics
     best_model.zip, best_vecnormalize.pkl   the best policy seen by the evaluation callback
     checkpoints/                     every --checkpoint-freq steps, each with its statistics
+                                     (and SAC's replay buffer)
     evaluations.npz                  EvalCallback's log (returns, lengths, successes)
     tb/                              TensorBoard logs
     run.json                         seed, hyperparameters, steps, wall time (in all, in
-                                     evaluations, and the training time at the end of every
-                                     rollout), machine
+                                     evaluations, and the training time after every PPO
+                                     rollout or as many SAC steps), machine
 
-Resume with --resume OUT/checkpoints/ppo_<N>_steps.zip: the statistics saved beside it
-are loaded and training goes on to --timesteps in total.
+Resume with --resume OUT/checkpoints/<algo>_<N>_steps.zip: the statistics saved beside it
+(and SAC's replay buffer) are loaded and training goes on to --timesteps in total.
 """
 
 from __future__ import annotations
@@ -30,12 +33,13 @@ import sys
 import time
 from pathlib import Path
 
-from agents.common import ENV_ID, HYPERPARAMS, MAKE_ID, limit_threads, load_hyperparams, machine, provenance, worker_environment
+from agents.common import ALGORITHMS, ENV_ID, MAKE_ID, hyperparams_file, limit_threads, load_hyperparams, machine, provenance, worker_environment
 from rotor_gym.fidelity import ENV_FIDELITIES
 
 
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", choices=ALGORITHMS, default="ppo")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timesteps", type=int, default=None, help="total environment steps (default: the yml's n_timesteps)")
     p.add_argument("--fidelity", default=None, choices=ENV_FIDELITIES, help="default: the yml's env_kwargs")
@@ -53,8 +57,8 @@ def parse_args(argv=None):
     p.add_argument("--init-from", type=Path, default=None,
                    help="a model .zip (with its vecnormalize.pkl or best_vecnormalize.pkl beside it) to start from, "
                         "e.g. one trained at another fidelity; training then counts its steps from 0")
-    p.add_argument("--hyperparams", type=Path, default=HYPERPARAMS)
-    p.add_argument("--n-steps", type=int, default=None, help="override the yml's n_steps (rollout length per worker)")
+    p.add_argument("--hyperparams", type=Path, default=None, help="default: agents/hyperparams/<algo>.yml")
+    p.add_argument("--n-steps", type=int, default=None, help="PPO: override the yml's n_steps (rollout length per worker)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--allow-dirty", action="store_true",
                    help="train from a source tree with uncommitted changes (recorded in run.json as git_dirty)")
@@ -67,6 +71,10 @@ def parse_args(argv=None):
         v = getattr(args, name)
         if v is not None and v < 1:
             p.error(f"--{name.replace('_', '-')}={v} must be >= 1")
+    if args.n_steps is not None and args.algo != "ppo":
+        p.error(f"--n-steps is PPO's rollout length; --algo {args.algo} has none")
+    if args.hyperparams is None:
+        args.hyperparams = hyperparams_file(args.algo)
     if args.max_wall_time is not None and not args.max_wall_time > 0:
         p.error(f"--max-wall-time={args.max_wall_time} must be > 0 seconds")
     from agents.evaluate import parse_settings
@@ -78,13 +86,18 @@ def parse_args(argv=None):
     return args
 
 
-def _vecnormalize_beside(checkpoint: Path) -> Path:
-    """CheckpointCallback names its pair ppo_<N>_steps.zip / ppo_vecnormalize_<N>_steps.pkl."""
+def _beside(checkpoint: Path, what: str) -> Path:
+    """CheckpointCallback names its files <algo>_<N>_steps.zip, <algo>_vecnormalize_<N>_steps.pkl
+    and <algo>_replay_buffer_<N>_steps.pkl; a final or best model has vecnormalize.pkl or
+    best_vecnormalize.pkl beside it."""
     m = re.fullmatch(r"(.*)_(\d+)_steps", checkpoint.stem)
     if m:
-        candidate = checkpoint.with_name(f"{m.group(1)}_vecnormalize_{m.group(2)}_steps.pkl")
-    else:
-        candidate = checkpoint.with_name(checkpoint.stem.replace("model", "vecnormalize") + ".pkl")
+        return checkpoint.with_name(f"{m.group(1)}_{what}_{m.group(2)}_steps.pkl")
+    return checkpoint.with_name(checkpoint.stem.replace("model", what) + ".pkl")
+
+
+def _vecnormalize_beside(checkpoint: Path) -> Path:
+    candidate = _beside(checkpoint, "vecnormalize")
     if not candidate.exists():
         raise FileNotFoundError(f"no VecNormalize statistics beside {checkpoint} (looked for {candidate})")
     return candidate
@@ -94,9 +107,9 @@ def train(args) -> dict:
     from rotor_gym.bench import source_revision
 
     if source_revision()["git_dirty"] and not args.allow_dirty:
-        raise SystemExit("train_ppo: the source tree has uncommitted changes, so the results could not be traced to a "
+        raise SystemExit("train: the source tree has uncommitted changes, so the results could not be traced to a "
                          "commit; commit them, or pass --allow-dirty (recorded in run.json)")
-    hp = load_hyperparams(args.hyperparams)
+    hp = load_hyperparams(args.hyperparams, algo=args.algo)
     env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
     if args.fidelity is not None:
         env_kwargs["fidelity"] = args.fidelity
@@ -113,7 +126,7 @@ def train(args) -> dict:
     threads = limit_threads(n_envs, args.threads_per_env)
 
     import rotor_gym  # noqa: F401  registers the env, warms the numba cache below
-    from stable_baselines3 import PPO
+    import stable_baselines3
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
@@ -135,15 +148,24 @@ def train(args) -> dict:
                             vec_env_kwargs=vec_kwargs)
     eval_env = make_vec_env(MAKE_ID, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs)  # Monitor-wrapped
     gamma = hp.get("gamma", 0.99)
+    algorithm = getattr(stable_baselines3, args.algo.upper())
     start = args.resume or args.init_from
     if start is not None:
         # the observation statistics travel with the policy (they define its inputs)
         venv = VecNormalize.load(str(_vecnormalize_beside(start)), venv)
         venv.training = True
-        model = PPO.load(start, env=venv, device="cpu", tensorboard_log=str(out / "tb"))
+        model = algorithm.load(start, env=venv, device="cpu", tensorboard_log=str(out / "tb"))
+        buffer = _beside(start, "replay_buffer")
+        if args.resume is not None and hasattr(model, "load_replay_buffer"):
+            if not buffer.exists():  # an off-policy run goes on from the transitions it had gathered
+                raise FileNotFoundError(f"no replay buffer beside {start} (looked for {buffer})")
+            model.load_replay_buffer(buffer)
     else:
         venv = VecNormalize(venv, gamma=gamma, **normalize)
-        model = PPO(policy, venv, seed=args.seed, device="cpu", verbose=0, tensorboard_log=str(out / "tb"), **hp)
+        model = algorithm(policy, venv, seed=args.seed, device="cpu", verbose=0, tensorboard_log=str(out / "tb"), **hp)
+    # the training-time log gets a row every PPO rollout, and as often for off-policy runs
+    # (whose "rollout" is one environment step)
+    log_every = hp.get("n_steps", 256) * n_envs
     eval_env = VecNormalize(eval_env, training=False, norm_reward=False, gamma=gamma, **{k: v for k, v in normalize.items() if k != "norm_reward"})
 
     class TimedEval(EvalCallback):
@@ -164,7 +186,7 @@ def train(args) -> dict:
 
         def __init__(self):
             super().__init__()
-            self.log, self.stopped = [], False
+            self.log, self.stopped, self.logged_at = [], False, None
 
         def _on_training_start(self) -> None:
             self.t0 = time.perf_counter()
@@ -179,7 +201,9 @@ def train(args) -> dict:
             return True
 
         def _on_rollout_end(self) -> None:
-            self.log.append([int(self.num_timesteps), round(self.elapsed(), 3)])
+            if self.logged_at is None or self.num_timesteps - self.logged_at >= log_every:
+                self.logged_at = int(self.num_timesteps)
+                self.log.append([self.logged_at, round(self.elapsed(), 3)])
 
     class SaveBestStatistics(BaseCallback):
         """Saves the VecNormalize statistics beside each new best model."""
@@ -193,7 +217,7 @@ def train(args) -> dict:
                            log_path=str(out), best_model_save_path=str(out), deterministic=True,
                            callback_on_new_best=SaveBestStatistics(), verbose=0)
     ckpt_cb = CheckpointCallback(save_freq=max(args.checkpoint_freq // n_envs, 1), save_path=str(out / "checkpoints"),
-                                 name_prefix="ppo", save_vecnormalize=True)
+                                 name_prefix=args.algo, save_vecnormalize=True, save_replay_buffer=hasattr(model, "replay_buffer"))
     if args.init_from is not None:
         model.num_timesteps = 0
     remaining = timesteps - model.num_timesteps
@@ -202,7 +226,7 @@ def train(args) -> dict:
     clock = WallClock()
     t0 = time.perf_counter()
     try:
-        model.learn(total_timesteps=remaining, callback=CallbackList([clock, ckpt_cb, eval_cb]), tb_log_name=f"ppo_seed{args.seed}",
+        model.learn(total_timesteps=remaining, callback=CallbackList([clock, ckpt_cb, eval_cb]), tb_log_name=f"{args.algo}_seed{args.seed}",
                     reset_num_timesteps=args.resume is None, progress_bar=not args.no_progress)
     finally:
         wall = time.perf_counter() - t0
@@ -214,7 +238,7 @@ def train(args) -> dict:
         eval_env.close()
     best = float(eval_cb.best_mean_reward)
     record = {
-        "env_id": ENV_ID, "algo": "ppo", "seed": args.seed, "timesteps": int(model.num_timesteps),
+        "env_id": ENV_ID, "algo": args.algo, "seed": args.seed, "timesteps": int(model.num_timesteps),
         "wall_time_s": wall, "evaluation_time_s": eval_cb.seconds, "training_time_s": wall - eval_cb.seconds,
         "max_wall_time_s": args.max_wall_time, "stopped_by_wall_time": clock.stopped,
         "training_time_at_steps": clock.log, "n_envs": n_envs, "numba_threads_per_env": threads, "vec_env": args.vec_env,

@@ -16,20 +16,67 @@ from rotor_gym.envs.controllers import FixedCollective, SinkRatePD
 from rotor_gym.evaluation import format_table, run_episode, summarize
 
 
-def test_hyperparams_are_rl_zoo_format_and_valid_ppo_arguments():
+@pytest.mark.parametrize("algo", ["ppo", "sac"])
+def test_hyperparams_are_rl_zoo_format_and_valid_arguments(algo):
+    import stable_baselines3
     import yaml
-    from stable_baselines3 import PPO
 
-    with open("agents/hyperparams/ppo.yml") as fh:
+    with open(f"agents/hyperparams/{algo}.yml") as fh:
         raw = yaml.safe_load(fh)
     assert list(raw) == [ENV_ID]  # keyed by the env id, as rl-zoo3 expects
-    hp = load_hyperparams()
+    hp = load_hyperparams(algo=algo)
     zoo_keys = {"env_kwargs", "n_envs", "n_timesteps", "policy", "normalize"}
-    ppo_args = set(inspect.signature(PPO.__init__).parameters)
-    unknown = set(hp) - zoo_keys - ppo_args
-    assert not unknown, f"not PPO arguments: {unknown}"
+    algo_args = set(inspect.signature(getattr(stable_baselines3, algo.upper()).__init__).parameters)
+    unknown = set(hp) - zoo_keys - algo_args
+    assert not unknown, f"not {algo.upper()} arguments: {unknown}"
     assert hp["normalize"] == {"norm_obs": True, "norm_reward": True}
     assert isinstance(hp["policy_kwargs"], dict)
+    assert hp["env_kwargs"] == {"fidelity": "default"}  # the registered preset, for both algorithms
+    if algo == "sac":
+        assert hp["buffer_size"] >= hp["n_timesteps"]  # nothing of the run is forgotten
+        # one gradient step per transition: train_freq env steps of n_envs workers each
+        assert hp["gradient_steps"] == hp["train_freq"] * hp["n_envs"]
+
+
+def test_sac_trains_checkpoints_its_replay_buffer_resumes_from_it_and_evaluates(tmp_path):
+    """SAC through the same script: the yml's learner with an early start so that a short
+    run updates; checkpoints carry the replay buffer, a resumed run starts with the
+    transitions it had, and agents.evaluate loads the model as SAC from its run.json."""
+    import yaml
+    from stable_baselines3 import SAC
+
+    from agents import train
+
+    table = yaml.safe_load(open("agents/hyperparams/sac.yml"))
+    table[ENV_ID].update(learning_starts=64, batch_size=32)
+    hp_file = tmp_path / "sac.yml"
+    hp_file.write_text(yaml.safe_dump(table))
+    out = tmp_path / "sac"
+    common = ["--algo", "sac", "--hyperparams", str(hp_file), "--n-envs", "2", "--vec-env", "dummy", "--fidelity", "bemt",
+              "--eval-episodes", "1", "--no-progress", "--allow-dirty"]
+    assert train.main(common + ["--seed", "2", "--timesteps", "256", "--eval-freq", "128", "--checkpoint-freq", "128",
+                                "--out", str(out)]) == 0
+    run = json.loads((out / "run.json").read_text())
+    assert run["algo"] == "sac" and run["timesteps"] == 256 and run["hyperparams"]["gradient_steps"] == 2
+    ckpt = out / "checkpoints" / "sac_256_steps.zip"
+    buffer = out / "checkpoints" / "sac_replay_buffer_256_steps.pkl"
+    assert ckpt.is_file() and buffer.is_file() and (out / "checkpoints" / "sac_vecnormalize_256_steps.pkl").is_file()
+    # it learned, one gradient step per transition after the first 64: (256 - 64) / 2 calls x 2 steps
+    assert SAC.load(out / "model.zip")._n_updates == 256 - 64
+    resumed = tmp_path / "resumed"
+    assert train.main(common + ["--seed", "2", "--timesteps", "320", "--eval-freq", "100000", "--checkpoint-freq", "100000",
+                                "--resume", str(ckpt), "--out", str(resumed)]) == 0
+    model = SAC.load(resumed / "model.zip")
+    assert model.num_timesteps == 320 and model._n_updates == SAC.load(ckpt)._n_updates + (320 - 256) and json.loads((resumed / "run.json").read_text())["resumed_from"] == str(ckpt)
+    buffer.unlink()
+    with pytest.raises(FileNotFoundError, match="replay buffer"):
+        train.main(common + ["--timesteps", "320", "--resume", str(ckpt), "--out", str(tmp_path / "no_buffer")])
+    assert evaluate.trained_algo(out / "model.zip") == "sac"
+    report = tmp_path / "eval.json"
+    assert evaluate.main(["--model", str(out / "model.zip"), "--name", "sac", "--episodes", "1", "--json", str(report)]) == 0
+    assert json.loads(report.read_text())["results"]["sac"]["summary"]["success_rate"] in (0.0, 1.0)
+    with pytest.raises(SystemExit):
+        train.parse_args(["--algo", "sac", "--n-steps", "64", "--out", str(out)])
 
 
 @pytest.fixture(scope="module")

@@ -6,11 +6,12 @@ standard deviation across training seeds, and plot the learning curves of severa
 
 Refuses files evaluated on different seeds or tasks (fidelity, gusts, mass variation): the
 rows of one table differ only in the policy and how it meets the task (its decision interval).
-Rows named ALGO_seedN (and ALGO_seedN_best) are one algorithm's training seeds: their
-summaries are also given as mean +- standard deviation (ddof 1) across the seeds. --curves
-reads the evaluations.npz beside each run's evaluation file (the training-time evaluations of
-SB3's EvalCallback) and draws every seed's success rate and return against training steps
-with the mean and its +- one standard deviation band.
+Rows named ALGO_seedN (and ALGO_seedN_best, ALGO_seedN_VARIANT such as ppo_seed0_gusts) are
+one algorithm's training seeds: their summaries are also given as mean +- standard deviation
+(ddof 1) across the seeds of each group (ALGO, ALGO_best, ALGO_VARIANT). --curves reads the
+evaluations.npz beside each run's evaluation file (the training-time evaluations of SB3's
+EvalCallback) and draws every seed's success rate and return against training steps with
+each group's mean and its +- one standard deviation band.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ from pathlib import Path
 
 from agents.common import AGENT_INTERFACE
 
-SEED_ROW = re.compile(r"^(?P<algo>.+)_seed(?P<seed>\d+)(?P<kind>_best)?$")
+# ALGO_seedN, ALGO_seedN_best, ALGO_seedN_VARIANT (e.g. ppo_seed0_gusts): group ALGO + suffix
+SEED_ROW = re.compile(r"^(?P<algo>.+?)_seed(?P<seed>\d+)(?P<kind>_\w+)?$")
 SEED_METRICS = ("success_rate", "touchdown_speed_mean_m_s", "return_mean", "time_to_land_mean_s")
 
 
@@ -53,8 +55,8 @@ def merge(paths) -> dict:
 
 
 def across_seeds(results: dict) -> dict:
-    """{"ALGO" or "ALGO_best": {"seeds": [...], metric: {"mean", "std"}}} over the rows named
-    ALGO_seedN[_best] (two seeds at least; std with ddof 1)."""
+    """{"ALGO", "ALGO_best" or "ALGO_VARIANT": {"seeds": [...], metric: {"mean", "std"}}} over
+    the rows named ALGO_seedN[_best or _VARIANT] (two seeds at least; std with ddof 1)."""
     import numpy as np
 
     groups: dict = {}
@@ -89,10 +91,40 @@ def print_summary(results: dict, across: dict) -> dict:
     return rows
 
 
-def plot_learning_curves(run_dirs, path) -> None:
+def decision_interval(run_dir) -> int:
+    """Solver steps a decision of the run in run_dir (its run.json: the registered env id's
+    control_interval_steps, or the one it was trained with)."""
+    import gymnasium as gym
+
+    import rotor_gym  # noqa: F401  registers the env ids
+
+    run = json.loads((Path(run_dir) / "run.json").read_text())
+    return int({**gym.spec(run["env_id"]).kwargs, **(run.get("env_kwargs") or {})}.get("control_interval_steps", 1))
+
+
+def curve_groups(run_dirs, solver_steps: bool = False) -> dict:
+    """{group: [(training steps, success rate, mean return) of each run]} from the
+    evaluations.npz in each run directory; runs of one algorithm and variant share a group
+    (ppo_seed0, ppo_seed1: "ppo"; ppo_seed0_gusts: "ppo_gusts"). Steps are decisions, or with
+    solver_steps solver steps (decisions x the run's decision interval: flight time)."""
+    import numpy as np
+
+    groups: dict = {}
+    for d in run_dirs:
+        m = SEED_ROW.match(Path(d).name)
+        group = m["algo"] + (m["kind"] or "") if m else Path(d).name
+        ev = np.load(Path(d) / "evaluations.npz")
+        steps = ev["timesteps"] * (decision_interval(d) if solver_steps else 1)
+        groups.setdefault(group, []).append((steps, ev["successes"].mean(axis=1), ev["results"].mean(axis=1)))
+    return groups
+
+
+def plot_learning_curves(run_dirs, path, solver_steps: bool = False) -> None:
     """Success rate and mean return of the training-time evaluations (evaluations.npz in each
-    run directory) against training steps: every run, their mean and +- one standard deviation
-    where all runs were evaluated (PNG, written atomically)."""
+    run directory) against training steps: every run, and per group of runs (one algorithm
+    and variant, the directories named ALGO_seedN[_VARIANT]) their mean and +- one standard
+    deviation where all of the group's runs were evaluated (PNG, written atomically); against
+    decisions, or solver steps (curve_groups)."""
     import matplotlib
 
     matplotlib.use("Agg")  # only in this plotting helper, which always writes a file
@@ -101,23 +133,23 @@ def plot_learning_curves(run_dirs, path) -> None:
 
     from rotor_gym.io.files import save_figure
 
-    curves = []
-    for d in run_dirs:
-        ev = np.load(Path(d) / "evaluations.npz")
-        curves.append((Path(d).name, ev["timesteps"], ev["successes"].mean(axis=1), ev["results"].mean(axis=1)))
-    if not curves:
+    groups = curve_groups(run_dirs, solver_steps)
+    if not groups:
         raise ValueError("no runs to plot")
-    n = min(len(c[1]) for c in curves)
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
-    for ax, k, label in ((axes[0], 2, "success rate (training-time evaluations)"), (axes[1], 3, "mean return")):
-        for name, steps, *ys in curves:
-            ax.plot(steps, ys[k - 2], lw=0.8, alpha=0.6, label=name)
-        stack = np.array([c[k][:n] for c in curves])
-        steps = curves[0][1][:n]
-        mean, std = stack.mean(axis=0), stack.std(axis=0, ddof=1) if len(curves) > 1 else np.zeros(n)
-        ax.plot(steps, mean, "k", lw=2, label=f"mean of {len(curves)}")
-        ax.fill_between(steps, mean - std, mean + std, color="k", alpha=0.15, label="+- 1 std")
-        ax.set_xlabel("training steps (decisions)")
+    for ax, k, label in ((axes[0], 1, "success rate (training-time evaluations)"), (axes[1], 2, "mean return")):
+        for colour, (group, curves) in zip(plt.rcParams["axes.prop_cycle"].by_key()["color"] * 4, groups.items()):
+            for curve in curves:
+                ax.plot(curve[0], curve[k], lw=0.7, alpha=0.5, color=colour)
+            n = min(len(c[0]) for c in curves)  # where every run of the group was evaluated
+            stack = np.array([c[k][:n] for c in curves])
+            steps = curves[0][0][:n]
+            mean = stack.mean(axis=0)
+            std = stack.std(axis=0, ddof=1) if len(curves) > 1 else np.zeros(n)
+            ax.plot(steps, mean, color=colour, lw=2, label=f"{group}: mean of {len(curves)} +- 1 std")
+            ax.fill_between(steps, mean - std, mean + std, color=colour, alpha=0.15)
+        ax.set_xlabel("training steps (solver steps: flight time)" if solver_steps else
+                      "training steps (decisions)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
@@ -130,6 +162,9 @@ def main(argv=None) -> int:
     p.add_argument("--json", type=Path, default=None)
     p.add_argument("--curves", type=Path, default=None,
                    help="plot the learning curves of the runs beside the ALGO_seedN evaluation files here (PNG)")
+    p.add_argument("--solver-steps", action="store_true",
+                   help="the curves against solver steps (flight time), not decisions: for runs of different decision "
+                        "intervals")
     args = p.parse_args(argv)
     from rotor_gym.evaluation import finite_or_none
     from rotor_gym.io.files import write_json
@@ -142,7 +177,7 @@ def main(argv=None) -> int:
     if args.curves is not None:
         runs = [Path(f).parent for f in args.files
                 if SEED_ROW.match(Path(f).parent.name) and (Path(f).parent / "evaluations.npz").is_file()]
-        plot_learning_curves(sorted(set(runs)), args.curves)
+        plot_learning_curves(sorted(set(runs)), args.curves, args.solver_steps)
     return 0 if all(math.isfinite(r["success_rate"]) for r in rows.values()) else 1
 
 

@@ -282,7 +282,7 @@ def test_the_agents_task_is_the_step_environment_with_each_action_held_for_eight
 
 
 def test_report_gives_mean_and_spread_across_training_seeds_and_plots_their_curves(tmp_path):
-    from agents.report import across_seeds, main
+    from agents.report import across_seeds, curve_groups, main
     from rotor_gym.evaluation import COLUMNS
 
     def summary(success, speed):
@@ -291,26 +291,32 @@ def test_report_gives_mean_and_spread_across_training_seeds_and_plots_their_curv
         return {"summary": row}
 
     results = {"ppo_seed0": summary(1.0, 0.1), "ppo_seed1": summary(0.8, 0.2), "ppo_seed2": summary(0.9, 0.3),
-               "ppo_seed0_best": summary(1.0, 0.1), "pd": summary(1.0, 0.15)}
+               "ppo_seed0_best": summary(1.0, 0.1), "pd": summary(1.0, 0.15),
+               "ppo_seed0_gusts": summary(0.5, 0.4), "ppo_seed1_gusts": summary(0.7, 0.2), "sac_seed3": summary(0, 0)}
     stats = across_seeds(results)
-    assert set(stats) == {"ppo"}  # one best model is no spread; pd is no seed
+    assert set(stats) == {"ppo", "ppo_gusts"}  # one best model or one SAC seed is no spread; pd is no seed
+    assert stats["ppo_gusts"]["seeds"] == [0, 1]  # a variant is a group of its own, not more seeds of ppo
+    assert stats["ppo_gusts"]["success_rate"]["mean"] == pytest.approx(0.6)
     assert stats["ppo"]["seeds"] == [0, 1, 2]
     assert stats["ppo"]["success_rate"]["mean"] == pytest.approx(0.9)
     assert stats["ppo"]["success_rate"]["std"] == pytest.approx(0.1)  # sample std of 1.0, 0.8, 0.9
     assert stats["ppo"]["touchdown_speed_mean_m_s"]["std"] == pytest.approx(0.1)
     files = []
-    for seed in range(3):
-        d = tmp_path / f"ppo_seed{seed}"
+    for name in ("ppo_seed0", "ppo_seed1", "ppo_seed2", "sac_seed0"):
+        d = tmp_path / name
         d.mkdir()
+        seed = int(name[-1])
         np.savez(d / "evaluations.npz", timesteps=np.array([100, 200]), results=np.ones((2, 3)) * seed,
                  successes=np.ones((2, 3)) * (seed % 2))
         (d / "evaluation.json").write_text(json.dumps({"seeds": [1000, 1001], "fidelity": "bemt",
-                                                       "results": {f"ppo_seed{seed}": summary(1.0, 0.1)}}))
+                                                       "results": {name: summary(1.0, 0.1)}}))
         files.append(str(d / "evaluation.json"))
     out = tmp_path / "report.json"
     assert main(files + ["--json", str(out), "--curves", str(tmp_path / "curves.png")]) == 0
     assert json.loads(out.read_text())["across_seeds"]["ppo"]["seeds"] == [0, 1, 2]
     assert (tmp_path / "curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    groups = curve_groups([tmp_path / name for name in ("ppo_seed0", "ppo_seed1", "ppo_seed2", "sac_seed0")])
+    assert {g: len(c) for g, c in groups.items()} == {"ppo": 3, "sac": 1}  # SAC's curve is not in PPO's band
 
 
 def test_max_wall_time_stops_training_on_its_training_time_and_set_trains_on_a_harder_task(tmp_path):

@@ -107,3 +107,29 @@ def machine() -> dict:
     from rotor_gym.bench import machine as _machine
 
     return _machine()
+
+
+def train_run(argv: list[str]) -> dict:
+    """agents.train in this process with these arguments; its run.json record."""
+    from agents import train
+
+    return train.train(train.parse_args(argv))
+
+
+def evaluate_run(name: str, model: Path, fidelity: str, episodes: int, path: Path) -> dict:
+    """agents.evaluate of `model` as row `name` on `episodes` evaluation seeds of `fidelity`, in
+    a process of its own with one numba thread (several can run side by side); writes `path`
+    (and the run's output beside it, .log) and returns its record."""
+    import json
+    import subprocess
+    import sys
+
+    from agents.evaluate import EVAL_SEED_START
+
+    cmd = [sys.executable, "-m", "agents.evaluate", "--model", str(model), "--name", name, "--fidelity", fidelity,
+           "--episodes", str(episodes), "--seed-start", str(EVAL_SEED_START), "--threads", "1", "--json", str(path)]
+    root = str(Path(__file__).resolve().parents[1])  # where `agents` is importable from, whatever the cwd
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
+    with open(Path(path).with_suffix(".log"), "w") as log:
+        subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT, env=env)
+    return json.loads(Path(path).read_text())

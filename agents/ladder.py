@@ -31,13 +31,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from agents.evaluate import EVAL_SEED_START
+from agents.common import evaluate_run, train_run
 from rotor_gym.fidelity import ENV_FIDELITIES
 
 LONG_RUN = 10_000_000  # decisions: the runs stop on their training time, never on this
@@ -45,23 +43,6 @@ LONG_RUN = 10_000_000  # decisions: the runs stop on their training time, never 
 # evaluation rows: (name, run directory, fidelity evaluated on (None: --fidelity))
 EVALUATIONS = (("bemt_zero_shot", "bemt", None), ("bemt_on_bemt", "bemt", "bemt"),
                ("fine_tune", "fine_tune", None), ("vortex", "vortex", None))
-
-
-def _train(argv: list[str]) -> dict:
-    from agents import train
-
-    return train.train(train.parse_args(argv))
-
-
-def _evaluate(name: str, model: Path, fidelity: str, episodes: int, out: Path) -> dict:
-    path = out / f"evaluation_{name}.json"
-    cmd = [sys.executable, "-m", "agents.evaluate", "--model", str(model), "--name", name, "--fidelity", fidelity,
-           "--episodes", str(episodes), "--seed-start", str(EVAL_SEED_START), "--threads", "1", "--json", str(path)]
-    root = str(Path(__file__).resolve().parents[1])  # where `agents` is importable from, whatever the cwd
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH")) if p)}
-    with open(out / f"evaluation_{name}.log", "w") as log:
-        subprocess.run(cmd, check=True, stdout=log, stderr=subprocess.STDOUT, env=env)
-    return json.loads(path.read_text())
 
 
 def run(args) -> dict:
@@ -74,20 +55,20 @@ def run(args) -> dict:
     for flag, value in (("--n-envs", args.n_envs), ("--n-steps", args.n_steps)):
         if value is not None:
             common += [flag, str(value)]
-    runs = {"bemt": _train(common + ["--fidelity", "bemt", "--timesteps", str(args.bemt_timesteps),
+    runs = {"bemt": train_run(common + ["--fidelity", "bemt", "--timesteps", str(args.bemt_timesteps),
                                      "--out", str(out / "bemt")])}
     pre = runs["bemt"]["training_time_s"]
     if pre >= args.budget:
         raise SystemExit(f"ladder: the bemt pre-training took {pre:.0f} s, not less than --budget={args.budget:g} s; "
                          "give a larger budget or fewer --bemt-timesteps")
-    runs["fine_tune"] = _train(common + ["--fidelity", args.fidelity, "--timesteps", str(LONG_RUN),
+    runs["fine_tune"] = train_run(common + ["--fidelity", args.fidelity, "--timesteps", str(LONG_RUN),
                                          "--max-wall-time", str(args.budget - pre), "--out", str(out / "fine_tune"),
                                          "--init-from", str(out / "bemt" / "model.zip")])
-    runs["vortex"] = _train(common + ["--fidelity", args.fidelity, "--timesteps", str(LONG_RUN),
+    runs["vortex"] = train_run(common + ["--fidelity", args.fidelity, "--timesteps", str(LONG_RUN),
                                       "--max-wall-time", str(args.budget), "--out", str(out / "vortex")])
     jobs = [(name, out / d / "model.zip", fid or args.fidelity) for name, d, fid in EVALUATIONS]
     with ThreadPoolExecutor(max_workers=args.parallel) as pool:
-        records = list(pool.map(lambda j: _evaluate(*j, args.episodes, out), jobs))
+        records = list(pool.map(lambda j: evaluate_run(*j, args.episodes, out / f"evaluation_{j[0]}.json"), jobs))
     evaluations = {name: {"fidelity": fid, "seeds": rec["seeds"], "summary": rec["results"][name]["summary"]}
                    for (name, _, fid), rec in zip(jobs, records)}
     keep = ("timesteps", "training_time_s", "evaluation_time_s", "wall_time_s", "stopped_by_wall_time",

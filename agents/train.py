@@ -4,7 +4,9 @@
     python -m agents.train --algo sac --seed 0 --out runs/sac_seed0
 
 (`python -m agents.train_ppo` is `--algo ppo`.) Hyperparameters come from
-agents/hyperparams/<algo>.yml (the files rl-zoo3 reads too);
+agents/hyperparams/<algo>.yml (the files rl-zoo3 reads too), the entry of --env-id
+(RotorGroundEffect-v0, one solver step a decision, has its own file: --hyperparams
+agents/hyperparams/ppo_v0.yml, the ablation's);
 --timesteps, --fidelity and --set (a LandingConfig field: gusts, mass variation) override it;
 --max-wall-time stops the run after that many seconds of training, whatever its step count
 (for comparisons at equal wall time; the time the evaluation callback spends is not counted,
@@ -33,13 +35,17 @@ import sys
 import time
 from pathlib import Path
 
-from agents.common import ALGORITHMS, ENV_ID, MAKE_ID, hyperparams_file, limit_threads, load_hyperparams, machine, provenance, worker_environment
+from agents.common import (ALGORITHMS, ENV_ID, STEP_ENV_ID, hyperparams_file, limit_threads, load_hyperparams, machine,
+                           make_id, provenance, worker_environment)
 from rotor_gym.fidelity import ENV_FIDELITIES
 
 
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", choices=ALGORITHMS, default="ppo")
+    p.add_argument("--env-id", choices=(ENV_ID, STEP_ENV_ID), default=ENV_ID,
+                   help=f"the task (default {ENV_ID}: 8 solver steps a decision; {STEP_ENV_ID}: one); the yml's entry "
+                        "of that id is read")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--timesteps", type=int, default=None, help="total environment steps (default: the yml's n_timesteps)")
     p.add_argument("--fidelity", default=None, choices=ENV_FIDELITIES, help="default: the yml's env_kwargs")
@@ -109,7 +115,8 @@ def train(args) -> dict:
     if source_revision()["git_dirty"] and not args.allow_dirty:
         raise SystemExit("train: the source tree has uncommitted changes, so the results could not be traced to a "
                          "commit; commit them, or pass --allow-dirty (recorded in run.json)")
-    hp = load_hyperparams(args.hyperparams, algo=args.algo)
+    hp = load_hyperparams(args.hyperparams, env_id=args.env_id, algo=args.algo)
+    make = make_id(args.env_id)
     env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
     if args.fidelity is not None:
         env_kwargs["fidelity"] = args.fidelity
@@ -138,15 +145,15 @@ def train(args) -> dict:
     # compile (or load) the kernels and the hover wake once here, before the workers start
     import gymnasium as gym
 
-    warm = gym.make(MAKE_ID, **env_kwargs)
+    warm = gym.make(make, **env_kwargs)
     warm.reset(seed=args.seed)
     warm.close()
 
     vec_cls, vec_kwargs = (SubprocVecEnv, {"start_method": "forkserver"}) if args.vec_env == "subproc" else (DummyVecEnv, {})
     with worker_environment(threads):
-        venv = make_vec_env(MAKE_ID, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs, vec_env_cls=vec_cls,
+        venv = make_vec_env(make, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs, vec_env_cls=vec_cls,
                             vec_env_kwargs=vec_kwargs)
-    eval_env = make_vec_env(MAKE_ID, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs)  # Monitor-wrapped
+    eval_env = make_vec_env(make, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs)  # Monitor-wrapped
     gamma = hp.get("gamma", 0.99)
     algorithm = getattr(stable_baselines3, args.algo.upper())
     start = args.resume or args.init_from
@@ -238,7 +245,7 @@ def train(args) -> dict:
         eval_env.close()
     best = float(eval_cb.best_mean_reward)
     record = {
-        "env_id": ENV_ID, "algo": args.algo, "seed": args.seed, "timesteps": int(model.num_timesteps),
+        "env_id": args.env_id, "algo": args.algo, "seed": args.seed, "timesteps": int(model.num_timesteps),
         "wall_time_s": wall, "evaluation_time_s": eval_cb.seconds, "training_time_s": wall - eval_cb.seconds,
         "max_wall_time_s": args.max_wall_time, "stopped_by_wall_time": clock.stopped,
         "training_time_at_steps": clock.log, "n_envs": n_envs, "numba_threads_per_env": threads, "vec_env": args.vec_env,

@@ -110,17 +110,18 @@ def _vecnormalize_beside(checkpoint: Path) -> Path:
 
 
 def train(args) -> dict:
-    from rotor_gym.bench import source_revision
-
-    if source_revision()["git_dirty"] and not args.allow_dirty:
-        raise SystemExit("train: the source tree has uncommitted changes, so the results could not be traced to a "
-                         "commit; commit them, or pass --allow-dirty (recorded in run.json)")
     hp = load_hyperparams(args.hyperparams, env_id=args.env_id, algo=args.algo)
     make = make_id(args.env_id)
     env_kwargs = dict(hp.pop("env_kwargs", {}) or {})
     if args.fidelity is not None:
         env_kwargs["fidelity"] = args.fidelity
     env_kwargs.update(args.settings)
+    # the code the run starts from: an --out inside the checkout makes the tree dirty as the
+    # run writes its files, which says nothing of the code that trained
+    source = provenance(env_kwargs)
+    if source["git_dirty"] and not args.allow_dirty:
+        raise SystemExit("train: the source tree has uncommitted changes, so the results could not be traced to a "
+                         "commit; commit them, or pass --allow-dirty (recorded in run.json)")
     n_envs = args.n_envs or int(hp.pop("n_envs", 1))
     hp.pop("n_envs", None)
     timesteps = args.timesteps or hp["n_timesteps"]
@@ -255,7 +256,7 @@ def train(args) -> dict:
         "initialised_from": str(args.init_from) if args.init_from else None,
         "best_eval_mean_reward": best if best != float("-inf") else None,
         "allow_dirty": bool(args.allow_dirty), "machine": machine(), "command": " ".join(sys.argv),
-        **provenance(env_kwargs),
+        **source,
     }
     write_json(out / "run.json", record)
     return record

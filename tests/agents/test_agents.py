@@ -98,6 +98,25 @@ def test_training_refuses_a_dirty_tree_without_allow_dirty(tmp_path, monkeypatch
     assert not (tmp_path / "x").exists()
 
 
+def test_run_json_records_the_code_the_run_started_from(tmp_path, monkeypatch):
+    """A run whose --out lies in the checkout makes the tree dirty as it writes: run.json
+    records the tree as it was when training started, not as the run left it."""
+    import rotor_gym.bench
+
+    calls = []
+
+    def revision():
+        calls.append(1)
+        return {"git_commit": "abc", "git_dirty": len(calls) > 1}  # clean at the start only
+
+    monkeypatch.setattr(rotor_gym.bench, "source_revision", revision)
+    out = tmp_path / "run"
+    assert train_ppo.main(["--out", str(out), "--timesteps", "64", "--n-steps", "32", "--fidelity", "bemt",
+                           "--vec-env", "dummy", "--eval-freq", "64", "--eval-episodes", "1", "--no-progress"]) == 0
+    run = json.loads((out / "run.json").read_text())
+    assert (run["git_commit"], run["git_dirty"], run["allow_dirty"]) == ("abc", False, False)
+
+
 def test_smoke_training_writes_model_statistics_checkpoints_and_logs(smoke_run):
     out = smoke_run
     for name in ("model.zip", "vecnormalize.pkl", "best_model.zip", "best_vecnormalize.pkl", "evaluations.npz", "run.json"):

@@ -147,11 +147,13 @@ def plot_learning_curves(run_dirs, path, solver_steps: bool = False) -> None:
             mean = stack.mean(axis=0)
             std = stack.std(axis=0, ddof=1) if len(curves) > 1 else np.zeros(n)
             ax.plot(steps, mean, color=colour, lw=2, label=f"{group}: mean of {len(curves)} +- 1 std")
-            ax.fill_between(steps, mean - std, mean + std, color=colour, alpha=0.15)
+            lo, hi = (mean - std, mean + std) if k == 2 else (np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1))
+            ax.fill_between(steps, lo, hi, color=colour, alpha=0.15)
         ax.set_xlabel("training steps (solver steps: flight time)" if solver_steps else
                       "training steps (decisions)")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
+    axes[0].set_ylim(-0.05, 1.05)  # a rate: its band is clipped to [0, 1]
     axes[0].legend(fontsize=8)
     save_figure(fig, path)
 

@@ -209,8 +209,10 @@ def test_report_merges_tables_of_the_same_seeds_only(tmp_path):
         merge([tmp_path / "a.json", tmp_path / "a.json"])
 
 
-def test_the_shipped_policy_still_lands_softly_in_this_environment():
-    """The shipped model against the current environment: a change to the physics or the
+@pytest.mark.parametrize("task", [{}, {"gust_max_m_s": 1.0, "mass_variation": 0.1}], ids=["calm", "gusts"])
+def test_the_shipped_policy_still_lands_softly_in_this_environment(task):
+    """The shipped model (seed 0 trained in calm air, then in gusts: ppo_seed0_gusts) against
+    the current environment, calm and in the harder variant: a change to the physics or the
     observations that the policy was not trained for shows up here."""
     from pathlib import Path
 
@@ -218,8 +220,8 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment():
 
     from agents.evaluate import evaluation_env
 
-    shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0"
-    env_id, kwargs = evaluation_env(shipped / "model.zip", None)  # what it was trained on
+    shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0_gusts"
+    env_id, kwargs = evaluation_env(shipped / "model.zip", None, task)  # its preset and decision interval
     env = gym.make(env_id, **kwargs)
     policy = SB3Policy(shipped / "model.zip", shipped / "vecnormalize.pkl", env=env)  # the final model
     v_safe = env.unwrapped.config.safe_touchdown_m_s

@@ -151,6 +151,7 @@ def plot_learning_curves(run_dirs, path, solver_steps: bool = False) -> None:
             ax.fill_between(steps, lo, hi, color=colour, alpha=0.15)
         ax.set_xlabel("training steps (solver steps: flight time)" if solver_steps else
                       "training steps (decisions)")
+        ax.ticklabel_format(axis="x", style="sci", scilimits=(0, 0))
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].set_ylim(-0.05, 1.05)  # a rate: its band is clipped to [0, 1]

@@ -1,22 +1,28 @@
 """Blade loads (physics.md sec. 7): Kutta-Joukowski on every bound segment with the local
 relative velocity, plus the unsteady rho dG/dt A n per panel; optional uniform profile
-drag; rotorcraft coefficients and sectional lift of blade 0."""
+drag; rotorcraft coefficients and sectional lift of blade 0 (worked out when read)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from ..errors import SolverDivergenceError
 from ..geometry.lattice import rotation_z
-from ..kernels.vectors import cross
+from ..kernels.vectors import cross, rigid_velocity
 
 
 @dataclass
 class Loads:
-    """Loads at one time step (SI units, rotorcraft convention)."""
+    """Loads at one time step (SI units, rotorcraft convention).
+
+    The sectional loads of blade 0 (`strip_lift_n_m`, `strip_cl`) are worked out when first
+    read, from the segment forces and velocities the step kept: the environment reads only
+    the totals, and the strips cost it as much as the totals did. Empty from a model
+    without blades (the BEMT twin)."""
 
     thrust_n: float
     torque_nm: float
@@ -24,12 +30,75 @@ class Loads:
     CT: float
     CQ: float
     CP: float
-    # sectional loads of blade 0 (empty from a model without blades, the BEMT twin)
     strip_r_m: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
-    strip_lift_n_m: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
-    strip_cl: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
     strip_gamma: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    # what the strips are worked out from (_StripInputs), dropped once they are
+    strip_inputs: object = field(default=None, repr=False, compare=False)
+    _strips: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
+    def _strip_values(self) -> tuple:
+        if self._strips is None:
+            if self.strip_inputs is None:
+                self._strips = (np.zeros(0), np.zeros(0))
+            else:
+                self._strips = _strip_loads(self.strip_inputs)
+                self.strip_inputs = None
+        return self._strips
+
+    @property
+    def strip_lift_n_m(self) -> np.ndarray:
+        """Lift per unit span of each strip of blade 0 (N/m)."""
+        return self._strip_values()[0]
+
+    @property
+    def strip_cl(self) -> np.ndarray:
+        """Section lift coefficient of each strip of blade 0, on the kinematic dynamic pressure."""
+        return self._strip_values()[1]
+
+
+class _StripInputs(NamedTuple):
+    """Blade 0's segment forces and relative velocities, its panels' unsteady forces and the
+    kinematics of one step: all that the sectional loads need."""
+
+    force: np.ndarray  # (segments of blade 0, 3)
+    f_unst: np.ndarray  # (nc, ns, 3)
+    urel: np.ndarray  # (segments of blade 0, 3)
+    lattice: object
+    nc: int
+    nsw: int
+    n_hub: int
+    rho: float
+    azimuth_rad: float
+    hub: np.ndarray
+    freestream: np.ndarray
+    velocity_args: tuple  # rigid_velocity's (hub_z, omega, climb, theta_dot, precone_rad)
+
+
+def _strip_loads(si: _StripInputs) -> tuple:
+    """(lift per unit span, section lift coefficient) of blade 0's strips."""
+    nc, nsw, nh = si.nc, si.nsw, si.n_hub
+    n_span_seg = (nc + 1) * nsw
+    f0 = si.force
+    # spanwise segments go to their strip, streamwise ones half/half
+    fs = f0[:n_span_seg].reshape(nc + 1, nsw, 3)[:, nh:].sum(axis=0)
+    ft = f0[n_span_seg:].reshape(nc, nsw + 1, 3)[:, nh:].sum(axis=0)
+    strip_force = fs + 0.5 * (ft[:-1] + ft[1:]) + si.f_unst.sum(axis=0)
+    lat = si.lattice
+    r_strip = lat.strip_r_m
+    width = lat.strip_width_m
+    chord = lat.strip_chord_m
+    rot = rotation_z(si.azimuth_rad)
+    e_r = rot @ np.array([1.0, 0.0, 0.0])
+    # section relative velocity at the bound segments of each strip
+    ur = si.urel[:n_span_seg].reshape(nc + 1, nsw, 3)[:-1, nh:].mean(axis=0)
+    ur = ur - np.outer(ur @ e_r, e_r)
+    e_l = cross(ur, e_r)
+    e_l /= np.maximum(np.linalg.norm(e_l, axis=1, keepdims=True), 1e-300)
+    lift = np.einsum("ij,ij->i", strip_force, e_l) / np.abs(width)
+    v_kin = si.freestream - rigid_velocity(si.hub + np.outer(r_strip, e_r), *si.velocity_args)
+    v_kin = v_kin - np.outer(v_kin @ e_r, e_r)
+    q_ref = 0.5 * si.rho * np.sum(v_kin**2, axis=1) * chord
+    return lift, lift / np.maximum(q_ref, 1e-300)
 
 
 def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
@@ -45,7 +114,6 @@ def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
     per_blade = bound[0].shape[0] // sim.nb
     n = nb * per_blade
     x1b, x2b, gb = (a[:n] for a in bound)
-    n_span_seg = (nc + 1) * nsw
     gb = gb.copy()
     if st.wake_gamma.shape[1] > 0:
         # the trailing-edge segment also carries the newest wake ring (same nodes)
@@ -77,34 +145,13 @@ def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
     thrust *= sim.nb // nb
     torque *= sim.nb // nb
 
-    # strips of blade 0: spanwise segments go to their strip, streamwise ones half/half
-    f0 = force[:per_blade]
-    fs = f0[:n_span_seg].reshape(nc + 1, nsw, 3)[:, nh:].sum(axis=0)
-    ft = f0[n_span_seg:].reshape(nc, nsw + 1, 3)[:, nh:].sum(axis=0)
-    strip_force = fs + 0.5 * (ft[:-1] + ft[1:]) + f_unst[0].sum(axis=0)
-    r_strip = lat.strip_r_m
-    width = lat.strip_width_m
-    chord = lat.strip_chord_m
-    rot = rotation_z(st.azimuth_rad)
-    e_r = rot @ np.array([1.0, 0.0, 0.0])
-    # section relative velocity at the bound segments of each strip (blade 0)
-    ur = urel[:n_span_seg].reshape(nc + 1, nsw, 3)[:-1, nh:].mean(axis=0)
-    ur = ur - np.outer(ur @ e_r, e_r)
-    e_l = cross(ur, e_r)
-    e_l /= np.maximum(np.linalg.norm(e_l, axis=1, keepdims=True), 1e-300)
-    lift = np.einsum("ij,ij->i", strip_force, e_l) / np.abs(width)
-    v_kin = st.freestream - sim.blade_velocity(st, hub + np.outer(r_strip, e_r))
-    v_kin = v_kin - np.outer(v_kin @ e_r, e_r)
-    q_ref = 0.5 * sim.rho * np.sum(v_kin**2, axis=1) * chord
-    cl = lift / np.maximum(q_ref, 1e-300)
-
     cd0 = sim.settings.profile_drag_cd0
     if cd0 > 0.0 and sim.omega > 0.0:
         # uniform profile drag on every blade strip, opposing rotation: the strip's
         # torque is 1/2 rho Omega^2 c cd0 times the integral of r^3 over the strip
         rn = lat.span_nodes_m
         r4 = np.abs(rn[1:] ** 4 - rn[:-1] ** 4) / 4.0
-        torque += sim.nb * math.fsum(0.5 * sim.rho * sim.omega**2 * chord * cd0 * r4)
+        torque += sim.nb * math.fsum(0.5 * sim.rho * sim.omega**2 * lat.strip_chord_m * cd0 * r4)
     gamma_strip = st.gamma[0, -1].copy()
     power = torque * sim.omega
     A = math.pi * sim.R**2
@@ -116,4 +163,9 @@ def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
         ct = cq = float("nan")
     if not (math.isfinite(thrust) and math.isfinite(torque)):
         raise SolverDivergenceError(st.step_index, "loads are not finite")
-    return Loads(thrust, torque, power, ct, cq, cq, r_strip.copy(), lift, cl, gamma_strip)
+    theta_dot = math.radians(st.collective_deg - st.prev_collective_deg) / sim.dt
+    strips = _StripInputs(force[:per_blade], f_unst[0], urel[:per_blade], lat, nc, nsw, nh, sim.rho, st.azimuth_rad,
+                          hub, st.freestream.copy(),
+                          (st.hub_z, sim.omega, st.climb_velocity_m_s, theta_dot, math.radians(sim.rotor.precone_deg)))
+    return Loads(thrust, torque, power, ct, cq, cq, strip_r_m=lat.strip_r_m.copy(), strip_gamma=gamma_strip,
+                 strip_inputs=strips)

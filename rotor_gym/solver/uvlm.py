@@ -21,6 +21,7 @@ rotor_gym/wake; the loads are solver/loads.py.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -59,6 +60,17 @@ class Sources(NamedTuple):
     particle_pos: np.ndarray
     particle_alpha: np.ndarray
     particle_sigma2: np.ndarray
+
+
+@dataclass
+class _LatticeEntry:
+    """The blade-0 lattice at one collective and what is built from it (Simulation._local_stacked)."""
+
+    lattice: object
+    stacked: np.ndarray  # ring nodes (hub strip included), panel nodes, collocation points, normals as rows (K, 3)
+    sizes: list  # the four row counts
+    at_zero: np.ndarray  # the stacked rows of every blade at azimuth 0, hub at z = 0 (nb, K, 3)
+    influence_inputs: tuple | None = None  # Simulation._influence_inputs, once asked for
 
 
 class Simulation:
@@ -204,7 +216,7 @@ class Simulation:
 
     def _local(self, collective_deg: float):
         """The blade-0 lattice at this collective (cached)."""
-        return self._local_stacked(collective_deg)[0]
+        return self._local_stacked(collective_deg).lattice
 
     @property
     def steps_per_revolution(self) -> int:
@@ -251,7 +263,8 @@ class Simulation:
 
     def _geometry(self, st: SolverState, azimuth_rad: float | None = None):
         """blade_geometry of state st (at its azimuth, or at azimuth_rad)."""
-        lat, stacked, sizes, at_zero = self._local_stacked(st.collective_deg)
+        entry = self._local_stacked(st.collective_deg)
+        lat, stacked, sizes, at_zero = entry.lattice, entry.stacked, entry.sizes, entry.at_zero
         nb = self.nb
         psi = st.azimuth_rad if azimuth_rad is None else azimuth_rad
         if psi == 0.0:
@@ -289,11 +302,27 @@ class Simulation:
             at_zero = np.empty((self.nb,) + stacked.shape)
             for b in range(self.nb):
                 at_zero[b] = stacked @ rotation_z(0.0 + 2.0 * math.pi * b / self.nb).T
-            cached = (lat, stacked, [r.shape[0] for r in rows], at_zero)
+            cached = _LatticeEntry(lat, stacked, [r.shape[0] for r in rows], at_zero)
             if len(self._lattice_cache) > 64:
                 self._lattice_cache.clear()
             self._lattice_cache[key] = cached
         return cached
+
+    def _influence_inputs(self, collective_deg: float):
+        """Collocation points (M, 3), normals (M, 3) and bound-ring corners (K, 4, 3) of every
+        blade at azimuth 0 with the hub at z = 0, at this collective: what the influence
+        matrix is built from (cached with the lattice)."""
+        entry = self._local_stacked(collective_deg)
+        if entry.influence_inputs is None:
+            lat, sizes, at_zero = entry.lattice, entry.sizes, entry.at_zero
+            n_ring, n_panel, n_col, _ = sizes
+            n_pts = n_ring + n_panel + n_col
+            ring_shape = (lat.ring_nodes.shape[0], lat.ring_nodes.shape[1] + self.n_hub, 3)
+            pts = np.ascontiguousarray(at_zero[:, n_ring + n_panel:n_pts].reshape(-1, 3))
+            nrm = np.ascontiguousarray(at_zero[:, n_pts:].reshape(-1, 3))
+            rings = ring_corners(at_zero[:, :n_ring].reshape((self.nb,) + ring_shape))
+            entry.influence_inputs = (pts, nrm, rings)
+        return entry.influence_inputs
 
     def blade_velocity(self, st: SolverState, x: np.ndarray) -> np.ndarray:
         """Velocity of blade material points x (..., 3) in state st: rotation, hub motion,
@@ -490,13 +519,15 @@ class Simulation:
         and with blade symmetry blade 0's rows with the columns summed over the blades."""
         # The ground plane is normal to the shaft, so the matrix does not depend on the
         # azimuth; build it at azimuth 0 so that it is the same bits whenever it is built.
-        geo = self._geometry(st, azimuth_rad=0.0)
+        # The points and ring corners at azimuth 0 with the hub at z = 0 are the lattice
+        # cache's; moved up by the hub height here as _geometry moves them (x + hub_z).
         nb, nc, ns, nsw = self.nb, self.nc, self.ns, self.nsw
-        pts = geo["collocation"].reshape(-1, 3)
-        nrm = geo["normals"].reshape(-1, 3)
-        rings = np.concatenate([ring_corners(geo["ring_nodes"][b]) for b in range(nb)])
-        a = ring_normal_influence(np.ascontiguousarray(pts), np.ascontiguousarray(nrm),
-                                  np.ascontiguousarray(rings), self.ring_core_m, self.core, self.n_vat, self.ground)
+        pts0, nrm, rings0 = self._influence_inputs(st.collective_deg)
+        pts = pts0.copy()
+        pts[:, 2] += st.hub_z
+        rings = rings0.copy()
+        rings[..., 2] += st.hub_z
+        a = ring_normal_influence(pts, nrm, rings, self.ring_core_m, self.core, self.n_vat, self.ground)
         if self.n_hub:
             # the hub ring's circulation is the root ring's: fold its column into it
             a = a.reshape(-1, nb, nc, nsw)

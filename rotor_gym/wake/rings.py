@@ -58,12 +58,30 @@ def grid_segments(nodes: np.ndarray, gamma: np.ndarray):
 
 
 def ring_corners(nodes: np.ndarray) -> np.ndarray:
-    """(n_rows*n_cols, 4, 3) corners of every ring in circulation order."""
-    a = nodes[:-1, :-1]
-    b = nodes[:-1, 1:]
-    c = nodes[1:, 1:]
-    d = nodes[1:, :-1]
-    return np.stack([a, b, c, d], axis=2).reshape(-1, 4, 3)
+    """(n_rows*n_cols, 4, 3) corners of every ring of a node grid (n_rows+1, n_cols+1, 3) in
+    circulation order; of a stack of grids (..., n_rows+1, n_cols+1, 3), every grid's rings
+    one grid after another."""
+    nodes = np.asarray(nodes, dtype=np.float64)
+    if nodes.ndim < 3 or nodes.shape[-1] != 3:
+        raise ValueError(f"ring_corners needs a node grid (..., rows, columns, 3), got shape {nodes.shape}")
+    return _ring_corners(np.ascontiguousarray(nodes).reshape((-1,) + nodes.shape[-3:]))
+
+
+@njit(cache=True, nogil=True)
+def _ring_corners(grids):
+    ng, nr, nc = grids.shape[0], grids.shape[1] - 1, grids.shape[2] - 1
+    out = np.empty((ng * max(nr, 0) * max(nc, 0), 4, 3))
+    k = 0
+    for g in range(ng):
+        for i in range(nr):
+            for j in range(nc):
+                for c in range(3):
+                    out[k, 0, c] = grids[g, i, j, c]
+                    out[k, 1, c] = grids[g, i, j + 1, c]
+                    out[k, 2, c] = grids[g, i + 1, j + 1, c]
+                    out[k, 3, c] = grids[g, i + 1, j, c]
+                k += 1
+    return out
 
 
 def convert_row(up: np.ndarray, down: np.ndarray, gamma: np.ndarray, gamma_down, gamma_up, overlap: float,

@@ -260,11 +260,11 @@ def stretch_step(alpha: np.ndarray, grad: np.ndarray, dt: float, scheme: str) ->
         stretching_rate(grad, alpha, scheme)  # raises, naming the allowed schemes
     if scheme == "none":
         return alpha
-    matrix, rhs = _cayley_system(np.ascontiguousarray(alpha, dtype=np.float64),
-                                 np.ascontiguousarray(grad, dtype=np.float64), float(dt), scheme == "transposed")
-    # LAPACK's solve, one 3 x 3 system a particle (the matrices and right sides are built
-    # compiled, with numpy's arithmetic)
-    return np.ascontiguousarray(np.linalg.solve(matrix, rhs[..., None])[..., 0].T)
+    out, singular = _cayley_solve(np.ascontiguousarray(alpha, dtype=np.float64),
+                                  np.ascontiguousarray(grad, dtype=np.float64), float(dt), scheme == "transposed")
+    if singular >= 0:
+        raise np.linalg.LinAlgError(f"Singular matrix: the Cayley map's (I - dt/2 M) of particle {singular}")
+    return out
 
 
 @njit(cache=True, nogil=True)
@@ -284,6 +284,90 @@ def _cayley_system(alpha, grad, dt, transposed):
                 matrix[p, i, j] = (1.0 if i == j else 0.0) - h * m
             rhs[p, i] = alpha[i, p] + h * rate
     return matrix, rhs
+
+
+@njit(cache=True, nogil=True)
+def _cayley_solve(alpha, grad, dt, transposed):
+    """The Cayley map's new strengths (3, N), and the first particle whose matrix is
+    singular (-1: none). Each 3 x 3 system is solved by Gaussian elimination with partial
+    pivoting in LAPACK's order of operations (getf2's left-looking columns: a column's
+    update is one dot product subtracted, the multipliers scaled by the pivot's reciprocal;
+    getrs's forward and back substitution, dividing by the pivots), compiled without
+    fast-math: it gives the bits of numpy's np.linalg.solve on these systems
+    (tests/kernels/test_particles.py), without a library call per particle."""
+    matrix, rhs = _cayley_system(alpha, grad, dt, transposed)
+    n = alpha.shape[1]
+    out = np.empty((3, n))
+    a = np.empty((3, 3))
+    b = np.empty(3)
+    piv = np.empty(3, np.int64)
+    sfmin = 2.2250738585072014e-308  # LAPACK's dlamch('S'): below it the scaling divides
+    for p in range(n):
+        for i in range(3):
+            for j in range(3):
+                a[i, j] = matrix[p, i, j]
+        singular = False
+        for j in range(3):
+            # the pivots found so far, applied to column j
+            for i in range(j):
+                k = piv[i]
+                if k != i:
+                    t = a[i, j]
+                    a[i, j] = a[k, j]
+                    a[k, j] = t
+            # the unit lower triangle's solve of the column's upper part
+            if j == 2:
+                a[1, 2] = a[1, 2] - a[1, 0] * a[0, 2]
+            # the rest of the column less the dot product of its row of L with the column's upper part
+            for i in range(j, 3):
+                d = 0.0
+                for k in range(j):
+                    d = d + a[i, k] * a[k, j]
+                if j > 0:
+                    a[i, j] = a[i, j] - d
+            jp = j
+            big = abs(a[j, j])
+            for i in range(j + 1, 3):
+                if abs(a[i, j]) > big:
+                    big = abs(a[i, j])
+                    jp = i
+            piv[j] = jp
+            if jp != j:
+                for c in range(j + 1):
+                    t = a[j, c]
+                    a[j, c] = a[jp, c]
+                    a[jp, c] = t
+            pivot = a[j, j]
+            if pivot == 0.0:
+                singular = True
+                break
+            if abs(pivot) >= sfmin:
+                r = 1.0 / pivot
+                for i in range(j + 1, 3):
+                    a[i, j] = a[i, j] * r
+            else:
+                for i in range(j + 1, 3):
+                    a[i, j] = a[i, j] / pivot
+        if singular:
+            return out, p
+        for i in range(3):
+            b[i] = rhs[p, i]
+        for i in range(3):
+            k = piv[i]
+            if k != i:
+                t = b[i]
+                b[i] = b[k]
+                b[k] = t
+        for i in range(3):
+            for k in range(i + 1, 3):
+                b[k] = b[k] - a[k, i] * b[i]
+        for i in range(2, -1, -1):
+            b[i] = b[i] / a[i, i]
+            for k in range(i):
+                b[k] = b[k] - a[k, i] * b[i]
+        for i in range(3):
+            out[i, p] = b[i]
+    return out, -1
 
 
 RELAXATION_SCHEMES = ("magnitude", "projection")

@@ -162,3 +162,35 @@ def test_relaxation_keeps_each_rings_circulation_in_an_axisymmetric_wake(scheme)
         # pair's total circulation rises from 0.9 to 1 (the 5 deg drift, docs/wake.md)
         assert abs(c[1]) < 1e-6 * abs(c0[1])
         assert c[0] == pytest.approx(c0[0], rel=1e-12)
+
+
+def test_the_cayley_step_solves_its_systems_and_turns_a_rotation_into_a_rotation():
+    """stretch_step solves (I - dt/2 M) a' = (I + dt/2 M) a particle by particle (compiled
+    elimination with partial pivoting): the residual is round-off, the answer agrees with
+    LAPACK's (np.linalg.solve) to round-off, a pure rotation gradient keeps |a| and a
+    singular system is an error naming the particle."""
+    rng = np.random.default_rng(11)
+    n = 500
+    alpha = rng.normal(size=(3, n))
+    grad = rng.normal(size=(9, n)) * 10.0 ** rng.uniform(-1, 2, size=n)
+    dt = 0.05
+    for scheme in ("transposed", "classic"):
+        m = grad.reshape(3, 3, n)
+        m = m.transpose(1, 0, 2) if scheme == "transposed" else m  # M_ij
+        lhs = np.eye(3)[..., None] - 0.5 * dt * m
+        rhs = alpha + 0.5 * dt * np.einsum("ijn,jn->in", m, alpha)
+        new = stretch_step(alpha, grad, dt, scheme)
+        residual = np.einsum("ijn,jn->in", lhs, new) - rhs
+        assert np.max(np.abs(residual) / (np.abs(rhs) + np.einsum("ijn,jn->in", np.abs(lhs), np.abs(new)))) < 1e-15
+        lapack = np.linalg.solve(lhs.transpose(2, 0, 1), rhs.T[..., None])[..., 0].T
+        np.testing.assert_allclose(new, lapack, rtol=1e-12, atol=1e-14 * np.max(np.abs(lapack)))
+    w = rng.normal(size=(3, n))  # an antisymmetric M (a rotation): its Cayley map is orthogonal
+    rot = np.zeros((3, 3, n))
+    rot[0, 1], rot[0, 2], rot[1, 2] = -w[2], w[1], -w[0]
+    rot[1, 0], rot[2, 0], rot[2, 1] = w[2], -w[1], w[0]
+    turned = stretch_step(alpha, rot.reshape(9, n), 0.7, "classic")
+    np.testing.assert_allclose(np.linalg.norm(turned, axis=0), np.linalg.norm(alpha, axis=0), rtol=1e-13)
+    singular = np.zeros((9, 2))
+    singular[[0, 4, 8], 1] = 2.0 / dt  # I - dt/2 M = 0 for particle 1
+    with pytest.raises(np.linalg.LinAlgError, match="particle 1"):
+        stretch_step(np.ones((3, 2)), singular, dt, "classic")

@@ -23,7 +23,14 @@ import math
 import numpy as np
 from numba import njit
 
-from ._jit import BLOCK, FASTMATH, kernel, run_blocks
+from ._jit import FASTMATH, kernel, run_blocks
+
+# Targets per block of the segment kernel. At the default preset's sizes (454 targets, 64
+# and 84 segments with their images, Vatistas n = 2, one thread, 2-core AMD EPYC) 8 / 16 /
+# 32 / 64 took 232 / 210 / 191 / 193 us for the wake's segments (186 / 168 / 150 / 154 for
+# the bound ones); a target's sum runs over the segments in their order whatever the block,
+# so the bits do not depend on it.
+BLOCK = 32
 
 FOUR_PI = 4.0 * math.pi
 LAMB_OSEEN_ALPHA = 1.25643
@@ -201,7 +208,8 @@ def segments_on_targets(tpos, tcore2, x1, x2, gamma, rc2, core, n_vat, out):
     images: pass them as segments (segment_images). The bits do not depend on the number
     of threads."""
     m = tpos.shape[1]
-    run_blocks(_segments_on_targets, m, m * x1.shape[1], tpos, tcore2, x1, x2, gamma, rc2, core, float(n_vat), out)
+    run_blocks(_segments_on_targets, m, m * x1.shape[1], tpos, tcore2, x1, x2, gamma, rc2, core, float(n_vat), out,
+               block=BLOCK)
 
 
 def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, target_core2=None):

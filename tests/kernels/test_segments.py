@@ -83,3 +83,34 @@ def test_ground_image_cancels_normal_velocity_on_the_plane():
         scale = np.max(np.linalg.norm(out, axis=1))
         assert scale > 0
         assert np.max(np.abs(out[:, 2])) < 1e-10 * scale
+
+
+def test_each_target_gets_the_same_bits_whatever_its_block_thread_or_lane(monkeypatch):
+    """A target's sum runs over the segments in order, so computing it alone, in another
+    position, on one thread or on several gives the same bits."""
+    from rotor_gym.kernels import _jit
+
+    rng = np.random.default_rng(21)
+    n, s = 251, 240  # n: not a multiple of the block or of any vector width
+    points = rng.normal(size=(n, 3)) + [0.0, 0.0, 2.0]
+    x1 = rng.normal(size=(s, 3)) + [0.0, 0.0, 2.0]
+    x2 = x1 + 0.2 * rng.normal(size=(s, 3))
+    gamma = rng.normal(size=s)
+    rc = rng.uniform(0.01, 0.05, size=s)
+    tcore2 = rng.uniform(0.0, 0.01, size=n)
+    monkeypatch.setattr(_jit, "_threads", None)  # restored afterwards
+
+    def field(p, t2, threads):
+        _jit.set_threads(threads)
+        out = np.zeros_like(p)
+        segments_on_points(np.ascontiguousarray(p), x1, x2, gamma, rc, CORE_VATISTAS, 2.0, True, out, t2)
+        return out
+
+    u = field(points, tcore2, 1)
+    assert n * 2 * s > 50_000  # large enough to be split among threads
+    for threads in (2, 3):
+        np.testing.assert_array_equal(field(points, tcore2, threads), u)
+    perm = rng.permutation(n)
+    np.testing.assert_array_equal(field(points[perm], tcore2[perm], 2), u[perm])
+    for i in (0, 31, 32, 250):
+        np.testing.assert_array_equal(field(points[i:i + 1], tcore2[i:i + 1], 1)[0], u[i])

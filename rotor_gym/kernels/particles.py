@@ -145,12 +145,29 @@ def with_images(pos, alpha, sig2):
     """The sources and their images in z = 0, concatenated: the image of a particle at
     (x, y, z) with strength (a_x, a_y, a_z) is at (x, y, -z) with (-a_x, -a_y, a_z), which
     is u_img(x) = R u(R x), R = diag(1, 1, -1), written as sources."""
-    ipos = pos.copy()
-    ipos[2] = -ipos[2]
-    ialpha = -alpha
-    ialpha[2] = alpha[2]
-    return (np.ascontiguousarray(np.concatenate([pos, ipos], axis=1)),
-            np.ascontiguousarray(np.concatenate([alpha, ialpha], axis=1)), np.concatenate([sig2, sig2]))
+    f8 = np.float64
+    return _with_images(np.asarray(pos, dtype=f8), np.asarray(alpha, dtype=f8), np.asarray(sig2, dtype=f8))
+
+
+@njit(cache=True, nogil=True)
+def _with_images(pos, alpha, sig2):
+    n = sig2.shape[0]
+    ipos = np.empty((3, 2 * n))
+    ialpha = np.empty((3, 2 * n))
+    is2 = np.empty(2 * n)
+    for i in range(n):
+        for c in range(3):
+            ipos[c, i] = pos[c, i]
+            ialpha[c, i] = alpha[c, i]
+        ipos[0, n + i] = pos[0, i]
+        ipos[1, n + i] = pos[1, i]
+        ipos[2, n + i] = -pos[2, i]
+        ialpha[0, n + i] = -alpha[0, i]
+        ialpha[1, n + i] = -alpha[1, i]
+        ialpha[2, n + i] = alpha[2, i]
+        is2[i] = sig2[i]
+        is2[n + i] = sig2[i]
+    return ipos, ialpha, is2
 
 
 def filaments_as_particles(x1, x2, gamma, core, overlap, ground):

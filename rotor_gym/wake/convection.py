@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 from ..errors import SolverDivergenceError
 
@@ -45,15 +46,30 @@ def wake_velocity(u_nodes, u_particles, freestream, *, free_wake: bool, hold_axi
 def checked_speed(vn, vp, v_ref: float, limit: float, step_index: int) -> float:
     """The wake's largest speed over v_ref; raises SolverDivergenceError above `limit`
     (or when it is not finite)."""
-    vmax = 0.0
-    if vn.shape[0]:
-        vmax = float(np.max(np.linalg.norm(vn, axis=1)))
-    if vp.shape[1]:
-        vmax = max(vmax, float(np.max(np.linalg.norm(vp, axis=0))))
+    vmax = _largest_norm(np.ascontiguousarray(vn, dtype=np.float64).reshape(-1, 3),
+                         np.ascontiguousarray(vp, dtype=np.float64).reshape(3, -1))
     if not math.isfinite(vmax) or vmax > limit * v_ref:
         raise SolverDivergenceError(step_index, "wake velocity",
                                     f"max |u| = {vmax:.4g} m/s, limit {limit} x {v_ref:.4g} m/s")
     return vmax / v_ref
+
+
+@njit(cache=True, nogil=True)
+def _largest_norm(rows, columns):
+    """The largest Euclidean norm of the rows (M, 3) and columns (3, N), each norm rounded as
+    np.linalg.norm rounds it ((x^2 + y^2) + z^2); NaN if any is NaN."""
+    vmax = 0.0
+    for i in range(rows.shape[0]):
+        v = math.sqrt((rows[i, 0] * rows[i, 0] + rows[i, 1] * rows[i, 1]) + rows[i, 2] * rows[i, 2])
+        if v != v:
+            return v
+        vmax = max(vmax, v)
+    for i in range(columns.shape[1]):
+        v = math.sqrt((columns[0, i] * columns[0, i] + columns[1, i] * columns[1, i]) + columns[2, i] * columns[2, i])
+        if v != v:
+            return v
+        vmax = max(vmax, v)
+    return vmax
 
 
 def displaced(nodes, vn, pos, vp, dt: float, step_index: int):

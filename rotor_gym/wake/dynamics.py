@@ -7,6 +7,7 @@ numbers and returns new arrays, so they can be tested and reused apart from the 
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from ..errors import SolverDivergenceError
 from ..kernels.particles import relax_to_vorticity, stretch_step
@@ -18,8 +19,21 @@ def fade_weights(age_steps: np.ndarray, max_age_steps: float, fade_steps: float)
     jolts the loads. None when every weight is 1."""
     if fade_steps <= 0:
         return None
-    w = np.clip((max_age_steps - age_steps) / fade_steps, 0.0, 1.0)
-    return None if np.all(w == 1.0) else w
+    w, all_one = _fade_weights(np.asarray(age_steps, dtype=np.float64), float(max_age_steps), float(fade_steps))
+    return None if all_one else w
+
+
+@njit(cache=True, nogil=True)
+def _fade_weights(age, max_age, fade):
+    # clip((max_age - age) / fade, 0, 1), rounded as numpy rounds it
+    w = np.empty(age.shape[0])
+    all_one = True
+    for i in range(age.shape[0]):
+        x = (max_age - age[i]) / fade
+        x = 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
+        w[i] = x
+        all_one = all_one and x == 1.0
+    return w, all_one
 
 
 def prune_mask(pos, sigma, age_steps, *, max_age_steps=None, max_radius=None, hub_z=0.0, max_distance=None,

@@ -194,3 +194,13 @@ def test_the_cayley_step_solves_its_systems_and_turns_a_rotation_into_a_rotation
     singular[[0, 4, 8], 1] = 2.0 / dt  # I - dt/2 M = 0 for particle 1
     with pytest.raises(np.linalg.LinAlgError, match="particle 1"):
         stretch_step(np.ones((3, 2)), singular, dt, "classic")
+
+
+def test_fade_weights_fall_linearly_over_the_last_stretch_of_wake_age():
+    from rotor_gym.wake.dynamics import fade_weights
+
+    age = np.array([0.0, 50.0, 88.0, 90.0, 93.5, 96.0, 100.0, 130.0])
+    w = fade_weights(age, 96.0, 6.0)
+    np.testing.assert_allclose(w, [1.0, 1.0, 1.0, 1.0, 2.5 / 6.0, 0.0, 0.0, 0.0], rtol=0, atol=1e-15)
+    assert fade_weights(age[:4], 96.0, 6.0) is None  # every weight 1: nothing to fade
+    assert fade_weights(age, 96.0, 0.0) is None  # no fading

@@ -20,51 +20,110 @@ mean birth, which the fading over the last revolution of wake age uses.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 
 def _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, sigma, birth, blade, span, merged):
     """(the slots of the merged particles, the mask of the particles that stay, their new
     (positions, strengths, cores, births)), or None when nothing merges."""
-    n = sigma.shape[0]
-    if n == 0:
+    if sigma.shape[0] == 0:
         return None
-    group = np.floor(birth / merge_steps).astype(np.int64)
-    # a group is complete once its last possible member has left the trailing edge;
-    # it is merged when that member is merge_age_revs old
-    ready = (~merged) & (step_index - (group + 1) * merge_steps >= merge_age_revs * steps_per_rev)
-    if np.count_nonzero(ready) < 2:
+    f8 = np.float64
+    found, slot, keep, centre, new_alpha, new_sigma, new_birth = _merged_groups(
+        int(step_index), int(steps_per_rev), float(merge_age_revs), int(merge_steps), np.asarray(pos, dtype=f8),
+        np.asarray(alpha, dtype=f8), np.asarray(sigma, dtype=f8), np.asarray(birth, dtype=f8),
+        np.asarray(blade, dtype=np.int64), np.asarray(span, dtype=np.int64), np.asarray(merged, dtype=np.bool_))
+    if not found:
         return None
-    idx = np.nonzero(ready)[0]
-    # one integer per (group, blade, span strip): the groups in the order of those triples
-    g, b, s = group[idx], blade[idx].astype(np.int64), span[idx].astype(np.int64)
-    b_range = int(b.max()) - int(b.min()) + 1
-    s_range = int(s.max()) - int(s.min()) + 1
-    key = ((g - g.min()) * b_range + (b - b.min())) * s_range + (s - s.min())
-    _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
-    ng = first.shape[0]
-    if ng == idx.shape[0]:
-        return None
-    a = alpha[:, idx]
-    w = np.linalg.norm(a, axis=0)
-    wsum = np.bincount(inverse, weights=w, minlength=ng)
-    # a group whose strengths are all zero is weighted equally
-    strong = wsum > 0.0
-    wsafe = np.where(strong[inverse], w / np.where(strong, wsum, 1.0)[inverse],
-                     1.0 / np.bincount(inverse, minlength=ng)[inverse])
-    new_alpha = np.stack([np.bincount(inverse, weights=a[c], minlength=ng) for c in range(3)])
-    x = pos[:, idx]
-    centre = np.stack([np.bincount(inverse, weights=wsafe * x[c], minlength=ng) for c in range(3)])
-    d2 = np.sum((x - centre[:, inverse]) ** 2, axis=0)
-    new_sigma = np.sqrt(np.bincount(inverse, weights=wsafe * (sigma[idx] ** 2 + d2), minlength=ng))
-    new_birth = np.bincount(inverse, weights=wsafe * birth[idx], minlength=ng)
-
-    # the merged particle takes the slot of its group's first member; the others go
-    slot = idx[first]
-    keep = np.ones(n, dtype=bool)
-    keep[idx] = False
-    keep[slot] = True
     return slot, keep, (centre, new_alpha, new_sigma, new_birth)
+
+
+@njit(cache=True, nogil=True)
+def _merged_groups(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, sigma, birth, blade, span,
+                   merged):
+    """The merge, compiled without fast-math: every sum runs over a group's members in the
+    particles' order from 0.0, as np.bincount's did, and each value is rounded as the numpy
+    expressions were, so runs repeat their bits."""
+    n = sigma.shape[0]
+    group = np.empty(n, np.int64)
+    ready = np.zeros(n, np.bool_)
+    k = 0
+    for i in range(n):
+        group[i] = np.int64(math.floor(birth[i] / merge_steps))
+        # a group is complete once its last possible member has left the trailing edge;
+        # it is merged when that member is merge_age_revs old
+        ready[i] = (not merged[i]) and (step_index - (group[i] + 1) * merge_steps >= merge_age_revs * steps_per_rev)
+        if ready[i]:
+            k += 1
+    none = (False, np.zeros(0, np.int64), np.ones(n, np.bool_), np.zeros((3, 0)), np.zeros((3, 0)), np.zeros(0),
+            np.zeros(0))
+    if k < 2:
+        return none
+    idx = np.nonzero(ready)[0]
+    g = group[idx]
+    b = blade[idx]
+    s = span[idx]
+    b_range = b.max() - b.min() + 1
+    s_range = s.max() - s.min() + 1
+    # one integer per (group, blade, span strip)
+    key = ((g - g.min()) * b_range + (b - b.min())) * s_range + (s - s.min())
+    order = np.argsort(key, kind="mergesort")  # stable: a run's first is its first member
+    inverse = np.empty(k, np.int64)
+    first = np.empty(k, np.int64)
+    ng = 0
+    for j in range(k):
+        i = order[j]
+        if j == 0 or key[i] != key[order[j - 1]]:
+            first[ng] = i
+            ng += 1
+        inverse[i] = ng - 1
+    if ng == k:
+        return none
+    w = np.empty(k)
+    wsum = np.zeros(ng)
+    count = np.zeros(ng, np.int64)
+    for j in range(k):
+        p = idx[j]
+        w[j] = math.sqrt((alpha[0, p] * alpha[0, p] + alpha[1, p] * alpha[1, p]) + alpha[2, p] * alpha[2, p])
+        wsum[inverse[j]] += w[j]
+        count[inverse[j]] += 1
+    # a group whose strengths are all zero is weighted equally
+    wsafe = np.empty(k)
+    for j in range(k):
+        q = inverse[j]
+        wsafe[j] = w[j] / wsum[q] if wsum[q] > 0.0 else 1.0 / count[q]
+    new_alpha = np.zeros((3, ng))
+    centre = np.zeros((3, ng))
+    for j in range(k):
+        p = idx[j]
+        q = inverse[j]
+        for c in range(3):
+            new_alpha[c, q] += alpha[c, p]
+            centre[c, q] += wsafe[j] * pos[c, p]
+    new_s2 = np.zeros(ng)
+    new_birth = np.zeros(ng)
+    for j in range(k):
+        p = idx[j]
+        q = inverse[j]
+        d0 = pos[0, p] - centre[0, q]
+        d1 = pos[1, p] - centre[1, q]
+        d2 = pos[2, p] - centre[2, q]
+        d = (d0 * d0 + d1 * d1) + d2 * d2
+        new_s2[q] += wsafe[j] * (sigma[p] * sigma[p] + d)
+        new_birth[q] += wsafe[j] * birth[p]
+    new_sigma = np.sqrt(new_s2)
+    # the merged particle takes the slot of its group's first member; the others go
+    slot = np.empty(ng, np.int64)
+    keep = np.ones(n, np.bool_)
+    for j in range(k):
+        keep[idx[j]] = False
+    for q in range(ng):
+        slot[q] = idx[first[q]]
+        keep[slot[q]] = True
+    return True, slot, keep, centre, new_alpha, new_sigma, new_birth
 
 
 def merge_particles(step_index: int, steps_per_rev: int, merge_age_revs: float, merge_steps: int, p):

@@ -9,10 +9,11 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from ..errors import SolverDivergenceError
 from ..geometry.lattice import rotation_z
-from ..kernels.vectors import cross, rigid_velocity
+from ..kernels.vectors import _rigid_velocity, cross, rigid_velocity
 
 
 @dataclass
@@ -101,6 +102,63 @@ def _strip_loads(si: _StripInputs) -> tuple:
     return lift, lift / np.maximum(q_ref, 1e-300)
 
 
+@njit(cache=True, nogil=True)
+def _segment_forces(x1, x2, gb, te_gamma, te_offset, per_blade, lifting, u_mid, freestream, hub_z, omega, climb,
+                    theta_dot, cos_beta, sin_beta, rho, gamma, gamma_prev, dt, areas, panel_nodes, normals):
+    """Kutta-Joukowski force on every bound segment (S, 3), the relative velocity there
+    (S, 3), the unsteady force of every panel (nb, nc, ns, 3), and the z components of
+    their moments about the hub, compiled without fast-math: each value rounded as the
+    numpy expressions of the loads were (rho G (u_rel x l); rho (dG/dt A) n; the moment
+    arm from the segment's midpoint or the panel's centre)."""
+    s = x1.shape[0]
+    mid = np.empty((s, 3))
+    for i in range(s):
+        for c in range(3):
+            mid[i, c] = 0.5 * (x1[i, c] + x2[i, c])
+    v_blade = np.empty((s, 3))
+    _rigid_velocity(mid, hub_z, omega, climb, theta_dot, cos_beta, sin_beta, v_blade)
+    force = np.empty((s, 3))
+    urel = np.empty((s, 3))
+    mom_z = np.empty(s)
+    nsw = te_gamma.shape[1]
+    for i in range(s):
+        g = gb[i]
+        b, j = i // per_blade, i % per_blade
+        if te_offset <= j < te_offset + nsw:
+            g = g + te_gamma[b, j - te_offset]
+        for c in range(3):
+            urel[i, c] = (u_mid[i, c] + freestream[c]) - v_blade[i, c]
+        l0 = x2[i, 0] - x1[i, 0]
+        l1 = x2[i, 1] - x1[i, 1]
+        l2 = x2[i, 2] - x1[i, 2]
+        rg = rho * g
+        if lifting[j]:
+            f0 = rg * (urel[i, 1] * l2 - urel[i, 2] * l1)
+            f1 = rg * (urel[i, 2] * l0 - urel[i, 0] * l2)
+            f2 = rg * (urel[i, 0] * l1 - urel[i, 1] * l0)
+        else:
+            f0 = f1 = f2 = 0.0
+        force[i, 0], force[i, 1], force[i, 2] = f0, f1, f2
+        mom_z[i] = (mid[i, 0] - 0.0) * f1 - (mid[i, 1] - 0.0) * f0
+    nb, nc, ns = gamma.shape
+    f_unst = np.empty((nb, nc, ns, 3))
+    mom_u_z = np.empty(nb * nc * ns)
+    k = 0
+    for b in range(nb):
+        for i in range(nc):
+            for j in range(ns):
+                w = rho * (((gamma[b, i, j] - gamma_prev[b, i, j]) / dt) * areas[i, j])
+                for c in range(3):
+                    f_unst[b, i, j, c] = w * normals[b, i, j, c]
+                cx = 0.25 * (((panel_nodes[b, i, j, 0] + panel_nodes[b, i, j + 1, 0]) + panel_nodes[b, i + 1, j, 0])
+                             + panel_nodes[b, i + 1, j + 1, 0])
+                cy = 0.25 * (((panel_nodes[b, i, j, 1] + panel_nodes[b, i, j + 1, 1]) + panel_nodes[b, i + 1, j, 1])
+                             + panel_nodes[b, i + 1, j + 1, 1])
+                mom_u_z[k] = (cx - 0.0) * f_unst[b, i, j, 1] - (cy - 0.0) * f_unst[b, i, j, 0]
+                k += 1
+    return force, urel, f_unst, mom_z, mom_u_z
+
+
 def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
     """Loads of simulation `sim` (its configuration) in state st, the bound circulation
     solved, from the induced velocity u_mid at the bound-segment midpoints (geo: the blade
@@ -113,35 +171,26 @@ def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
     hub = np.array([0.0, 0.0, st.hub_z])
     per_blade = bound[0].shape[0] // sim.nb
     n = nb * per_blade
-    x1b, x2b, gb = (a[:n] for a in bound)
-    gb = gb.copy()
-    if st.wake_gamma.shape[1] > 0:
-        # the trailing-edge segment also carries the newest wake ring (same nodes)
-        for b in range(nb):
-            lo = b * per_blade + nc * nsw
-            gb[lo:lo + nsw] += st.wake_gamma[b, 0]
-    mid = 0.5 * (x1b + x2b)
-    u = u_mid
-    urel = u + st.freestream - sim.blade_velocity(st, mid)
-    force = sim.rho * gb[:, None] * cross(urel, x2b - x1b)
-    if nh:
-        # the hub strip is a model of the root vortex's path, not a lifting surface
-        hub_seg = np.zeros((nc + 1, nsw), dtype=bool)
-        hub_seg[:, :nh] = True
-        mask = np.concatenate([hub_seg.ravel(), np.zeros(nc * (nsw + 1), dtype=bool)])
-        force[np.tile(mask, nb)] = 0.0
-    # unsteady term, rho dG/dt A n per panel, at the panel centres
-    dgdt = (st.gamma[:nb] - st.gamma_prev[:nb]) / sim.dt
-    area = lat.areas[None]
-    pn = geo["panel_nodes"][:nb]
-    centres = 0.25 * (pn[:, :-1, :-1] + pn[:, :-1, 1:] + pn[:, 1:, :-1] + pn[:, 1:, 1:])
-    f_unst = sim.rho * (dgdt * area)[..., None] * geo["normals"][:nb]
+    x1b, x2b, gb = (np.ascontiguousarray(a[:n]) for a in bound)
+    # the trailing-edge segment also carries the newest wake ring (same nodes)
+    te_gamma = st.wake_gamma[:, 0] if st.wake_gamma.shape[1] > 0 else np.zeros((nb, 0))
+    # the hub strip is a model of the root vortex's path, not a lifting surface
+    lifting = np.ones((nc + 1, nsw), dtype=bool)
+    lifting[:, :nh] = False
+    lifting = np.concatenate([lifting.ravel(), np.ones(nc * (nsw + 1), dtype=bool)])
+    theta_dot = math.radians(st.collective_deg - st.prev_collective_deg) / sim.dt
+    velocity_args = (st.hub_z, sim.omega, st.climb_velocity_m_s, theta_dot, math.radians(sim.rotor.precone_deg))
+    precone = velocity_args[-1]
+    force, urel, f_unst, mom_z, mom_u_z = _segment_forces(
+        x1b, x2b, gb, np.ascontiguousarray(te_gamma, dtype=np.float64), nc * nsw, per_blade, lifting,
+        np.ascontiguousarray(u_mid, dtype=np.float64), st.freestream, st.hub_z, sim.omega, st.climb_velocity_m_s,
+        theta_dot, math.cos(precone), math.sin(precone), sim.rho, np.ascontiguousarray(st.gamma[:nb]),
+        np.ascontiguousarray(st.gamma_prev[:nb]), sim.dt, lat.areas, np.ascontiguousarray(geo["panel_nodes"][:nb]),
+        np.ascontiguousarray(geo["normals"][:nb]))
     # math.fsum: exactly rounded, so the totals do not depend on memory alignment
     # (numpy's SIMD sums do), and seeded runs repeat to the last bit
     thrust = math.fsum(force[:, 2]) + math.fsum(f_unst[..., 2].ravel())
-    mom = cross(mid - hub, force)
-    mom_u = cross(centres - hub, f_unst)
-    torque = -(math.fsum(mom[:, 2]) + math.fsum(mom_u[..., 2].ravel()))
+    torque = -(math.fsum(mom_z) + math.fsum(mom_u_z))
     thrust *= sim.nb // nb
     torque *= sim.nb // nb
 
@@ -163,9 +212,7 @@ def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
         ct = cq = float("nan")
     if not (math.isfinite(thrust) and math.isfinite(torque)):
         raise SolverDivergenceError(st.step_index, "loads are not finite")
-    theta_dot = math.radians(st.collective_deg - st.prev_collective_deg) / sim.dt
     strips = _StripInputs(force[:per_blade], f_unst[0], urel[:per_blade], lat, nc, nsw, nh, sim.rho, st.azimuth_rad,
-                          hub, st.freestream.copy(),
-                          (st.hub_z, sim.omega, st.climb_velocity_m_s, theta_dot, math.radians(sim.rotor.precone_deg)))
+                          hub, st.freestream.copy(), velocity_args)
     return Loads(thrust, torque, power, ct, cq, cq, strip_r_m=lat.strip_r_m.copy(), strip_gamma=gamma_strip,
                  strip_inputs=strips)

@@ -385,13 +385,12 @@ class Simulation:
 
     def _bound_geometry(self, geo):
         """End points (x1, x2) of the bound segments of every blade, blade by blade."""
-        parts = [grid_geometry(geo["ring_nodes"][b]) for b in range(self.nb)]
-        return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+        return grid_geometry(geo["ring_nodes"])
 
     def _bound_circulation(self, gamma):
         """Net circulation of the bound segments, in the order of _bound_geometry."""
         gamma = self._gamma_ext(gamma)
-        return np.concatenate([grid_circulation(gamma[b]) for b in range(self.nb)])
+        return grid_circulation(gamma)
 
     def _segment_velocity(self, targets, segs, out, target_core2=None):
         """Add the velocity of segments (x1, x2, circulation[, core radius; default the bound

@@ -33,22 +33,69 @@ from .particles import ParticleArrays
 
 def grid_geometry(nodes: np.ndarray):
     """End points of the unique segments of a ring grid of nodes (n_rows+1, n_cols+1, 3):
-    (x1 (S,3), x2 (S,3)), spanwise segments first, in the order of grid_circulation."""
-    x1 = np.concatenate([nodes[:, :-1].reshape(-1, 3), nodes[:-1, :].reshape(-1, 3)])
-    x2 = np.concatenate([nodes[:, 1:].reshape(-1, 3), nodes[1:, :].reshape(-1, 3)])
+    (x1 (S,3), x2 (S,3)), spanwise segments first, in the order of grid_circulation. Of a
+    stack of grids (..., n_rows+1, n_cols+1, 3), every grid's segments one grid after
+    another."""
+    nodes = np.asarray(nodes, dtype=np.float64)
+    if nodes.ndim < 3 or nodes.shape[-1] != 3:
+        raise ValueError(f"grid_geometry needs a node grid (..., rows, columns, 3), got shape {nodes.shape}")
+    return _grid_geometry(np.ascontiguousarray(nodes).reshape((-1,) + nodes.shape[-3:]))
+
+
+@njit(cache=True, nogil=True)
+def _grid_geometry(grids):
+    ng, nr, nc = grids.shape[0], grids.shape[1], grids.shape[2]
+    per = nr * (nc - 1) + (nr - 1) * nc
+    x1 = np.empty((ng * per, 3))
+    x2 = np.empty((ng * per, 3))
+    k = 0
+    for g in range(ng):
+        for m in range(nr):  # spanwise segments, node row by node row
+            for j in range(nc - 1):
+                for c in range(3):
+                    x1[k, c] = grids[g, m, j, c]
+                    x2[k, c] = grids[g, m, j + 1, c]
+                k += 1
+        for m in range(nr - 1):  # streamwise segments
+            for j in range(nc):
+                for c in range(3):
+                    x1[k, c] = grids[g, m, j, c]
+                    x2[k, c] = grids[g, m + 1, j, c]
+                k += 1
     return x1, x2
 
 
 def grid_circulation(gamma: np.ndarray) -> np.ndarray:
-    """Net circulation (S,) of the unique segments of a grid of ring circulations (n_rows, n_cols)."""
-    nr, nc = gamma.shape
-    g = np.zeros((nr + 2, nc + 2))
-    g[1:-1, 1:-1] = gamma
-    # spanwise segments on node row m, from (m,k) to (m,k+1): G[m,k] - G[m-1,k]
-    span_net = g[1:, 1:-1] - g[:-1, 1:-1]  # (nr+1, nc)
-    # streamwise segments on node column k, from (m,k) to (m+1,k): G[m,k-1] - G[m,k]
-    stream_net = g[1:-1, :-1] - g[1:-1, 1:]  # (nr, nc+1)
-    return np.concatenate([span_net.ravel(), stream_net.ravel()])
+    """Net circulation (S,) of the unique segments of a grid of ring circulations (n_rows,
+    n_cols); of a stack of grids (..., n_rows, n_cols), every grid's one after another."""
+    gamma = np.asarray(gamma, dtype=np.float64)
+    if gamma.ndim < 2:
+        raise ValueError(f"grid_circulation needs ring circulations (..., rows, columns), got shape {gamma.shape}")
+    return _grid_circulation(np.ascontiguousarray(gamma).reshape((-1,) + gamma.shape[-2:]))
+
+
+@njit(cache=True, nogil=True)
+def _grid_circulation(gammas):
+    ng, nr, nc = gammas.shape
+    per = (nr + 1) * nc + nr * (nc + 1)
+    out = np.empty(ng * per)
+    k = 0
+    for g in range(ng):
+        # spanwise segments on node row m, from (m,k) to (m,k+1): G[m,k] - G[m-1,k]
+        for m in range(nr + 1):
+            for j in range(nc):
+                here = gammas[g, m, j] if m < nr else 0.0
+                behind = gammas[g, m - 1, j] if m > 0 else 0.0
+                out[k] = here - behind
+                k += 1
+        # streamwise segments on node column j, from (m,j) to (m+1,j): G[m,j-1] - G[m,j]
+        for m in range(nr):
+            for j in range(nc + 1):
+                left = gammas[g, m, j - 1] if j > 0 else 0.0
+                right = gammas[g, m, j] if j < nc else 0.0
+                out[k] = left - right
+                k += 1
+    return out
 
 
 def grid_segments(nodes: np.ndarray, gamma: np.ndarray):

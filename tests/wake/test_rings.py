@@ -29,3 +29,35 @@ def test_ring_corners_go_round_each_cell_and_stack_grid_after_grid():
     assert np.allclose(area, [0.0, 0.0, -1.0])
     with pytest.raises(ValueError, match="node grid"):
         ring_corners(np.zeros((4, 3)))
+
+
+def test_grid_segments_conserve_circulation_at_every_node_and_stack_grid_after_grid():
+    """The net circulation of a ring grid's unique segments: at every node what flows in
+    flows out (vortex lines do not end, Helmholtz), and a stack of grids gives each grid's
+    segments one grid after another."""
+    from rotor_gym.wake.rings import grid_circulation, grid_geometry
+
+    rng = np.random.default_rng(6)
+    nodes = rng.normal(size=(2, 5, 4, 3))
+    gamma = rng.normal(size=(2, 4, 3))
+    x1, x2 = grid_geometry(nodes)
+    g = grid_circulation(gamma)
+    assert x1.shape == x2.shape == (g.shape[0], 3)
+    singles = [grid_geometry(n) for n in nodes]
+    assert np.array_equal(x1, np.concatenate([s[0] for s in singles]))
+    assert np.array_equal(x2, np.concatenate([s[1] for s in singles]))
+    assert np.array_equal(g, np.concatenate([grid_circulation(gb) for gb in gamma]))
+    for b in range(2):
+        per = g.shape[0] // 2
+        seg1, seg2, gs = x1[b * per:(b + 1) * per], x2[b * per:(b + 1) * per], g[b * per:(b + 1) * per]
+        for node in nodes[b].reshape(-1, 3):
+            out = np.sum(gs[np.all(seg1 == node, axis=1)])
+            into = np.sum(gs[np.all(seg2 == node, axis=1)])
+            assert abs(out - into) < 1e-12
+        # the same segments as the rings' own edges, each ring's circulation on its loop
+        loops = ring_corners(nodes[b])
+        total = np.zeros(3)
+        for ring, gr in zip(loops, gamma[b].ravel()):
+            total += gr * np.cross(ring[0], ring[1]) + gr * np.cross(ring[1], ring[2])
+            total += gr * np.cross(ring[2], ring[3]) + gr * np.cross(ring[3], ring[0])
+        np.testing.assert_allclose(np.sum(gs[:, None] * np.cross(seg1, seg2), axis=0), total, atol=1e-12)

@@ -6,6 +6,8 @@ numbers and returns new arrays, so they can be tested and reused apart from the 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -48,17 +50,26 @@ def prune_mask(pos, sigma, age_steps, *, max_age_steps=None, max_radius=None, hu
     grow without bound at z/R = 0.5), and one pushed through the ground by time-stepping
     error would have its image above the plane with the opposite sign.
     """
-    keep = np.ones(sigma.shape[0], dtype=bool)
-    if max_age_steps is not None:
-        keep &= age_steps <= max_age_steps
-    if max_radius is not None:
-        keep &= np.hypot(pos[0], pos[1]) <= max_radius
-    if max_distance is not None:
-        keep &= np.abs(pos[2] - hub_z) <= max_distance
-    below = np.zeros_like(keep)
-    if ground:
-        below = (pos[2] <= ground_fraction * sigma) & keep  # counted apart: those no other rule removed
-        keep &= ~below
+    inf = math.inf
+    return _prune_mask(np.ascontiguousarray(pos, dtype=np.float64), np.ascontiguousarray(sigma, dtype=np.float64),
+                       np.ascontiguousarray(age_steps, dtype=np.float64),
+                       inf if max_age_steps is None else float(max_age_steps),
+                       inf if max_radius is None else float(max_radius), float(hub_z),
+                       inf if max_distance is None else float(max_distance), bool(ground), float(ground_fraction))
+
+
+@njit(cache=True, nogil=True)
+def _prune_mask(pos, sigma, age, max_age, max_radius, hub_z, max_distance, ground, ground_fraction):
+    n = sigma.shape[0]
+    keep = np.empty(n, np.bool_)
+    below = np.zeros(n, np.bool_)
+    for i in range(n):
+        k = (age[i] <= max_age and math.hypot(pos[0, i], pos[1, i]) <= max_radius
+             and abs(pos[2, i] - hub_z) <= max_distance)
+        if ground and k and pos[2, i] <= ground_fraction * sigma[i]:
+            below[i] = True  # counted apart: those no other rule removed
+            k = False
+        keep[i] = k
     return keep, below
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 
 class ParticleArrays(NamedTuple):
@@ -39,10 +40,40 @@ class ParticleArrays(NamedTuple):
 
     def select(self, keep: np.ndarray) -> "ParticleArrays":
         """The particles where keep (a boolean mask) is True, in their order."""
-        return ParticleArrays(*(np.compress(keep, a, axis=-1) for a in self))
+        keep = np.asarray(keep, dtype=np.bool_)
+        if keep.shape != self.sigma.shape:
+            raise ValueError(f"keep must be a mask of {self.sigma.shape[0]} particles, got shape {keep.shape}")
+        return ParticleArrays(*_select(keep, *(np.ascontiguousarray(a) for a in self)))
 
     def append(self, others) -> "ParticleArrays":
         """These particles followed by those of each ParticleArrays in `others`."""
         parts = [self, *others]
         return ParticleArrays(*(np.ascontiguousarray(np.concatenate([p[i] for p in parts], axis=-1))
                                 for i in range(len(self))))
+
+
+@njit(cache=True, nogil=True)
+def _select(keep, pos, alpha, sigma, blade, span, birth, merged, u_history, history_steps):
+    """Every array's entries (along its last axis) where keep is True, in their order."""
+    n = np.count_nonzero(keep)
+    h = u_history.shape[0]
+    out = (np.empty((3, n), pos.dtype), np.empty((3, n), alpha.dtype), np.empty(n, sigma.dtype),
+           np.empty(n, blade.dtype), np.empty(n, span.dtype), np.empty(n, birth.dtype), np.empty(n, merged.dtype),
+           np.empty((h, 3, n), u_history.dtype), np.empty(n, history_steps.dtype))
+    k = 0
+    for i in range(keep.shape[0]):
+        if not keep[i]:
+            continue
+        for c in range(3):
+            out[0][c, k] = pos[c, i]
+            out[1][c, k] = alpha[c, i]
+            for j in range(h):
+                out[7][j, c, k] = u_history[j, c, i]
+        out[2][k] = sigma[i]
+        out[3][k] = blade[i]
+        out[4][k] = span[i]
+        out[5][k] = birth[i]
+        out[6][k] = merged[i]
+        out[8][k] = history_steps[i]
+        k += 1
+    return out

@@ -24,7 +24,6 @@ import numpy as np
 from numba import njit
 
 from .. import _checks
-from ..kernels.vectors import cross as vector_cross
 from .rotor import SPACINGS
 
 
@@ -78,15 +77,20 @@ def lattice_stations(surface, n_chordwise: int, n_spanwise: int, spacing: str) -
                            f8(surface.camber_z_over_c(xi_ring)), f8(surface.camber_z_over_c(xi_col)))
 
 
-def _section_points(surface, r, xi, chord, camber, collective_deg):
+def _section_points(surface, r, xi, chord, camber, collective_deg, trig=None):
     """Points of the camber surface at radii r (n_r,) and chord fractions xi (n_xi,), whose
-    chords and camber are given."""
-    theta = np.radians(surface.pitch_at_deg(r, collective_deg))
+    chords and camber are given (trig: _pitch_trig of the same radii, if computed)."""
+    cos_t, sin_t = _pitch_trig(surface, r, collective_deg) if trig is None else trig
     beta = np.radians(surface.precone_deg)
     out = np.empty((xi.shape[0], r.shape[0], 3))
-    _rotated_sections(r, xi, chord, camber, np.cos(theta), np.sin(theta), float(np.cos(beta)), float(np.sin(beta)),
-                      out)
+    _rotated_sections(r, xi, chord, camber, cos_t, sin_t, float(np.cos(beta)), float(np.sin(beta)), out)
     return out
+
+
+def _pitch_trig(surface, r, collective_deg):
+    """cos and sin of the sections' pitch at radii r."""
+    theta = np.radians(surface.pitch_at_deg(r, collective_deg))
+    return np.cos(theta), np.sin(theta)
 
 
 @njit(cache=True, nogil=True)
@@ -107,29 +111,53 @@ def _rotated_sections(r, xi, chord, camber, cos_t, sin_t, cos_b, sin_b, out):
             out[i, j, 2] = x * sin_b + z * cos_b
 
 
+@njit(cache=True, nogil=True)
+def _panel_normals(nodes):
+    """Unit normals (n_c, n_s, 3) and areas (n_c, n_s) of the panels of a node grid, from
+    the diagonals d1 = (i+1, j+1) - (i, j) and d2 = (i, j+1) - (i+1, j): n = d1 x d2 / |d1 x d2|,
+    area |d1 x d2| / 2; compiled without fast-math, rounded as the numpy expressions were."""
+    nc, ns = nodes.shape[0] - 1, nodes.shape[1] - 1
+    normals = np.empty((nc, ns, 3))
+    areas = np.empty((nc, ns))
+    for i in range(nc):
+        for j in range(ns):
+            a0 = nodes[i + 1, j + 1, 0] - nodes[i, j, 0]
+            a1 = nodes[i + 1, j + 1, 1] - nodes[i, j, 1]
+            a2 = nodes[i + 1, j + 1, 2] - nodes[i, j, 2]
+            b0 = nodes[i, j + 1, 0] - nodes[i + 1, j, 0]
+            b1 = nodes[i, j + 1, 1] - nodes[i + 1, j, 1]
+            b2 = nodes[i, j + 1, 2] - nodes[i + 1, j, 2]
+            c0 = a1 * b2 - a2 * b1
+            c1 = a2 * b0 - a0 * b2
+            c2 = a0 * b1 - a1 * b0
+            norm = math.sqrt((c0 * c0 + c1 * c1) + c2 * c2)
+            normals[i, j, 0] = c0 / norm
+            normals[i, j, 1] = c1 / norm
+            normals[i, j, 2] = c2 / norm
+            areas[i, j] = 0.5 * norm
+    return normals, areas
+
+
 def build_local_lattice(surface, n_chordwise: int, n_spanwise: int, spacing: str, collective_deg: float,
                         stations: LatticeStations | None = None) -> LocalLattice:
     """The lattice of one blade at this collective (stations: lattice_stations of the same
     surface and numbers, if already computed)."""
     st = lattice_stations(surface, n_chordwise, n_spanwise, spacing) if stations is None else stations
     r_nodes, r_mid = st.r_nodes, st.r_mid
-    panel_nodes = _section_points(surface, r_nodes, st.xi_panel, st.chord_nodes, st.camber_panel, collective_deg)
-    ring_nodes = _section_points(surface, r_nodes, st.xi_ring, st.chord_nodes, st.camber_ring, collective_deg)
+    at_nodes = _pitch_trig(surface, r_nodes, collective_deg)
+    panel_nodes = _section_points(surface, r_nodes, st.xi_panel, st.chord_nodes, st.camber_panel, collective_deg,
+                                  at_nodes)
+    ring_nodes = _section_points(surface, r_nodes, st.xi_ring, st.chord_nodes, st.camber_ring, collective_deg, at_nodes)
     collocation = _section_points(surface, r_mid, st.xi_col, st.chord_mid, st.camber_col, collective_deg)
-
-    d1 = panel_nodes[1:, 1:] - panel_nodes[:-1, :-1]
-    d2 = panel_nodes[:-1, 1:] - panel_nodes[1:, :-1]
-    cross = vector_cross(d1, d2)
-    norm = np.linalg.norm(cross, axis=-1)
-    normals = cross / norm[..., None]
-    # With the span along +e_r and the chord along -e_psi, d1 x d2 points to the lifting
-    # side, the side a positive ring circulation pushes the blade towards.
+    # With the span along +e_r and the chord along -e_psi, the diagonals' d1 x d2 points to
+    # the lifting side, the side a positive ring circulation pushes the blade towards.
+    normals, areas = _panel_normals(panel_nodes)
     return LocalLattice(
-        ring_nodes=np.ascontiguousarray(ring_nodes),
-        panel_nodes=np.ascontiguousarray(panel_nodes),
-        collocation=np.ascontiguousarray(collocation),
-        normals=np.ascontiguousarray(normals),
-        areas=0.5 * norm,
+        ring_nodes=ring_nodes,
+        panel_nodes=panel_nodes,
+        collocation=collocation,
+        normals=normals,
+        areas=areas,
         span_nodes_m=r_nodes.copy(),
         strip_r_m=r_mid.copy(),
         strip_width_m=np.diff(r_nodes),

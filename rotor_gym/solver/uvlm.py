@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 
 from .. import _checks
 from ..errors import SolverDivergenceError
@@ -60,6 +61,32 @@ class Sources(NamedTuple):
     particle_pos: np.ndarray
     particle_alpha: np.ndarray
     particle_sigma2: np.ndarray
+
+
+@njit(cache=True, nogil=True)
+def _folded_influence(a, nb, nc, nsw, n_hub, symmetric):
+    """The influence matrix (rows: collocation points; columns: every blade's rings, nc x nsw
+    a blade) with the hub strip's column added to the root ring's (a[:, root] + a[:, hub])
+    and, with blade symmetry, the columns of blade 0's rings summed over the blades in blade
+    order; rounded as the numpy expressions were."""
+    ns = nsw - n_hub
+    n_rows = a.shape[0]
+    n_cols = nc * ns if symmetric else nb * nc * ns
+    out = np.zeros((n_rows, n_cols))
+    for r in range(n_rows):
+        for b in range(nb):
+            for i in range(nc):
+                for j in range(ns):
+                    col = (b * nc + i) * nsw + j + n_hub
+                    v = a[r, col]
+                    if n_hub and j == 0:
+                        v = v + a[r, col - 1]
+                    c = i * ns + j if symmetric else (b * nc + i) * ns + j
+                    if symmetric and b > 0:
+                        out[r, c] = out[r, c] + v
+                    else:
+                        out[r, c] = v
+    return out
 
 
 @dataclass
@@ -522,22 +549,18 @@ class Simulation:
         # cache's; moved up by the hub height here as _geometry moves them (x + hub_z).
         nb, nc, ns, nsw = self.nb, self.nc, self.ns, self.nsw
         pts0, nrm, rings0 = self._influence_inputs(st.collective_deg)
-        pts = pts0.copy()
+        # with blade symmetry only blade 0's rows are kept, so only its points are needed
+        n_rows = nc * ns if self.symmetric else nb * nc * ns
+        pts = pts0[:n_rows].copy()
         pts[:, 2] += st.hub_z
         rings = rings0.copy()
         rings[..., 2] += st.hub_z
-        a = ring_normal_influence(pts, nrm, rings, self.ring_core_m, self.core, self.n_vat, self.ground)
-        if self.n_hub:
-            # the hub ring's circulation is the root ring's: fold its column into it
-            a = a.reshape(-1, nb, nc, nsw)
-            folded = a[..., 1:].copy()
-            folded[..., 0] += a[..., 0]
-            a = folded.reshape(nb * nc * ns, nb * nc * ns)
-        if self.symmetric:
-            # every blade carries blade 0's circulations: blade 0's rows, columns summed over blades
-            n0 = nc * ns
-            a = a[:n0].reshape(n0, nb, n0).sum(axis=1)
-        return a
+        a = ring_normal_influence(pts, np.ascontiguousarray(nrm[:n_rows]), rings, self.ring_core_m, self.core,
+                                  self.n_vat, self.ground)
+        # the hub ring's circulation is the root ring's: its column folds into the root
+        # ring's; with blade symmetry every blade carries blade 0's circulations: the
+        # columns summed over the blades
+        return _folded_influence(a, nb, nc, nsw, self.n_hub, self.symmetric)
 
     def step(self) -> Loads:
         """Advance `state` one time step; returns the loads at the time it had."""

@@ -312,10 +312,10 @@ class Simulation:
                 "normals": out[:, n_pts:].reshape((nb,) + lat.normals.shape)}
 
     def _local_stacked(self, collective_deg: float):
-        """The blade-0 lattice at this collective; its ring nodes (hub strip included),
-        panel nodes, collocation points and normals stacked as rows (K, 3); the four row
-        counts; and the stacked rows of every blade at azimuth 0, hub at z = 0 (nb, K, 3).
-        Built once per collective and cached."""
+        """The _LatticeEntry of this collective: the blade-0 lattice; its ring nodes (hub
+        strip included), panel nodes, collocation points and normals stacked as rows (K, 3);
+        the four row counts; and the stacked rows of every blade at azimuth 0, hub at z = 0
+        (nb, K, 3). Built once per collective and cached."""
         key = round(float(collective_deg), 12)
         cached = self._lattice_cache.get(key)
         if cached is None:

@@ -402,7 +402,7 @@ class Simulation:
                 xs1.append(last[:-1])
                 xs2.append(last[1:])
                 gs.append(st.closing_gamma[b])
-        g = np.tile(np.concatenate(gs), self._copies)
+        g = np.concatenate(gs * self._copies)
         if self.core_growth_a1 is None:
             rc = np.full(g.shape[0], self.wake_core_m)
         else:
@@ -445,7 +445,9 @@ class Simulation:
         """Particle positions, (faded) strengths and cores squared as kernel sources, with
         their images when there is a ground."""
         pos, alpha = self._replicate(st.p_pos, 0), self._replicate(self._source_alpha(st), 0)
-        s2 = np.tile(self._particle_core2(st.particles, st.step_index), self._copies)
+        s2 = self._particle_core2(st.particles, st.step_index)
+        if self._copies > 1:
+            s2 = np.concatenate((s2,) * self._copies)
         if self.ground:
             return with_images(pos, alpha, s2)
         return pos, np.ascontiguousarray(alpha), s2
@@ -636,7 +638,7 @@ class Simulation:
         if not np.all(np.isfinite(gamma)):
             raise SolverDivergenceError(n, "bound circulation is not finite")
         if self.symmetric:
-            gamma = np.tile(gamma, (self.nb, 1, 1))
+            gamma = np.concatenate((gamma,) * self.nb)
         solved = st.replace(gamma=gamma, gamma_prev=st.gamma if n > 0 else np.zeros_like(gamma))
         clock.mark("influence matrix and solve")
         bound = (x1b, x2b, self._bound_circulation(gamma))
@@ -657,7 +659,7 @@ class Simulation:
         vn, vp = wake_velocity(u[n_col + n_mid:n_plain], u[n_plain:], st.freestream, free_wake=s.free_wake,
                                hold_axis=self._hub_on_axis(st), node_rows_shape=(nw, -1, self.nsw + 1),
                                particle_span=st.p_span)
-        v_ref = max(self.omega * self.R, float(np.linalg.norm(st.freestream)), 1e-12)
+        v_ref = self._reference_speed(st.freestream)
         speed = checked_speed(vn, vp, v_ref, s.max_speed_over_tip, n)
         n_te = nw * (self.nsw + 1)
         new_nodes, p_pos, node_hist, p_hist, p_steps = self._move(st, nodes, vn, vp, n_te)
@@ -799,6 +801,15 @@ class Simulation:
         x1, x2, g = segs[:3]
         core = segs[3] if len(segs) > 3 else np.full(g.shape[0], self.ring_core_m)
         return filaments_as_particles(x1, x2, g, core, self.settings.particle_overlap, self.ground)
+
+    def _reference_speed(self, freestream) -> float:
+        """The speed the wake's is measured against: the tip speed, or the onset flow's if
+        larger (its norm is needed only when its components' sum of magnitudes could exceed
+        the tip speed)."""
+        tip = self.omega * self.R
+        if abs(freestream[0]) + abs(freestream[1]) + abs(freestream[2]) < 0.5 * tip:
+            return max(tip, 1e-12)
+        return max(tip, float(np.linalg.norm(freestream)), 1e-12)
 
     def _hub_on_axis(self, st: SolverState) -> bool:
         """Whether the hub strip's inner edge (the shaft axis) is held on the axis: a hub

@@ -36,10 +36,15 @@ def grid_geometry(nodes: np.ndarray):
     (x1 (S,3), x2 (S,3)), spanwise segments first, in the order of grid_circulation. Of a
     stack of grids (..., n_rows+1, n_cols+1, 3), every grid's segments one grid after
     another."""
+    return _grid_geometry(_node_grids(nodes, "grid_geometry"))
+
+
+def _node_grids(nodes, who: str) -> np.ndarray:
+    """A node grid (rows, columns, 3) or a stack of them as one contiguous (grids, rows, columns, 3) array."""
     nodes = np.asarray(nodes, dtype=np.float64)
     if nodes.ndim < 3 or nodes.shape[-1] != 3:
-        raise ValueError(f"grid_geometry needs a node grid (..., rows, columns, 3), got shape {nodes.shape}")
-    return _grid_geometry(np.ascontiguousarray(nodes).reshape((-1,) + nodes.shape[-3:]))
+        raise ValueError(f"{who} needs a node grid (..., rows, columns, 3), got shape {nodes.shape}")
+    return np.ascontiguousarray(nodes).reshape((-1,) + nodes.shape[-3:])
 
 
 @njit(cache=True, nogil=True)
@@ -108,10 +113,7 @@ def ring_corners(nodes: np.ndarray) -> np.ndarray:
     """(n_rows*n_cols, 4, 3) corners of every ring of a node grid (n_rows+1, n_cols+1, 3) in
     circulation order; of a stack of grids (..., n_rows+1, n_cols+1, 3), every grid's rings
     one grid after another."""
-    nodes = np.asarray(nodes, dtype=np.float64)
-    if nodes.ndim < 3 or nodes.shape[-1] != 3:
-        raise ValueError(f"ring_corners needs a node grid (..., rows, columns, 3), got shape {nodes.shape}")
-    return _ring_corners(np.ascontiguousarray(nodes).reshape((-1,) + nodes.shape[-3:]))
+    return _ring_corners(_node_grids(nodes, "ring_corners"))
 
 
 @njit(cache=True, nogil=True)

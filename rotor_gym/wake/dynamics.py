@@ -110,7 +110,10 @@ def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_inde
     (see self_gradient); relaxation: the fraction of this step (relaxation_per_step);
     relaxation_scheme: kernels/particles.relax_to_vorticity."""
     if scheme != "none":
-        alpha = stretch_step(alpha, grad, dt, scheme)
+        try:
+            alpha = stretch_step(alpha, grad, dt, scheme)
+        except np.linalg.LinAlgError as exc:  # a gradient of 2/dt: the wake has blown up
+            raise SolverDivergenceError(step_index, "particle stretching", str(exc)) from exc
     if relaxation > 0.0:
         alpha = np.ascontiguousarray(relax_to_vorticity(alpha, grad, relaxation, relaxation_scheme))
     if not np.all(np.isfinite(alpha)):

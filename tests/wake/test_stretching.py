@@ -194,6 +194,11 @@ def test_the_cayley_step_solves_its_systems_and_turns_a_rotation_into_a_rotation
     singular[[0, 4, 8], 1] = 2.0 / dt  # I - dt/2 M = 0 for particle 1
     with pytest.raises(np.linalg.LinAlgError, match="particle 1"):
         stretch_step(np.ones((3, 2)), singular, dt, "classic")
+    # in the solver's step it is a divergence at that step (the environment ends the episode)
+    from rotor_gym.errors import SolverDivergenceError
+
+    with pytest.raises(SolverDivergenceError, match="step 42"):
+        stretch_and_relax(np.ones((3, 2)), singular, dt, "classic", 0.1, 42)
 
 
 def test_fade_weights_fall_linearly_over_the_last_stretch_of_wake_age():

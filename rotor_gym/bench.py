@@ -105,10 +105,24 @@ def _reference_module():
         sys.path.remove(str(folder))
 
 
+def _interleaved(fns: dict, repeats: int) -> dict:
+    """Wall time of each function, timed in turns (one call of each per round, the order
+    rotating), so that all of them see the machine in the same state: {name: [seconds, ...]}."""
+    names = list(fns)
+    times = {k: [] for k in names}
+    for r in range(repeats):
+        for k in names[r % len(names):] + names[:r % len(names)]:
+            t0 = time.perf_counter()
+            fns[k]()
+            times[k].append(time.perf_counter() - t0)
+    return times
+
+
 def kernel_throughput(n: int, repeats: int = 5) -> dict:
     """Velocity+gradient interactions/s of the production particle kernel and of the plain
     reference loops in benchmarks/reference_kernels.py, same inputs, same process, on all
-    threads (median of repeats). Both references use numba's parallel prange."""
+    threads. The three are timed in turns (repeats rounds); rates are medians, and each ratio
+    is the median of the rounds' ratios. Both references use numba's parallel prange."""
     from .kernels._jit import n_threads
     from .kernels.particles import particles_on_targets
 
@@ -123,25 +137,26 @@ def kernel_throughput(n: int, repeats: int = 5) -> dict:
         particles_on_targets(pos, s2, pos, alpha, s2, n, 0, u, g)
 
     prod()
-    t_prod = _time(prod, repeats)
-    out = {"n_particles": n, "threads": n_threads(), "production_interactions_per_s": n * n / t_prod}
+    out = {"n_particles": n, "threads": n_threads()}
     ref = _reference_module()
     if ref is None:
+        out["production_interactions_per_s"] = n * n / _time(prod, repeats)
         out["reference"] = "skipped: benchmarks/reference_kernels.py not found (run from a source checkout)"
         return out
     comp = [np.ascontiguousarray(c) for c in (*pos, *alpha)]
     ur = np.zeros((3, n))
     gr = np.zeros((9, n))
+    fns = {"production": prod}
     for name in ("reference_fastmath", "reference_same_flags"):
-        fn = getattr(ref, name)
-
-        def plain():
-            fn(*comp[:3], s2, *comp, s2, ur, gr)
-
-        plain()
-        t_ref = _time(plain, repeats)
-        out[f"{name}_interactions_per_s"] = n * n / t_ref
-        out[f"production_over_{name}"] = t_ref / t_prod
+        fns[name] = (lambda fn: lambda: fn(*comp[:3], s2, *comp, s2, ur, gr))(getattr(ref, name))
+        fns[name]()
+    times = _interleaved(fns, repeats)
+    for name, t in times.items():
+        out[f"{name}_interactions_per_s"] = n * n / statistics.median(t)
+    for name in ("reference_fastmath", "reference_same_flags"):
+        out[f"production_over_{name}"] = statistics.median(
+            [tr / tp for tr, tp in zip(times[name], times["production"])])
+    fns["reference_fastmath"]()  # the reference the difference is reported against (it overwrites its outputs)
     u[:] = 0.0  # the production kernel adds to its output; the timed calls summed repeats
     g[:] = 0.0
     prod()

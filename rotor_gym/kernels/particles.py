@@ -310,8 +310,10 @@ def _cayley_solve(alpha, grad, dt, transposed):
     pivoting in LAPACK's order of operations (getf2's left-looking columns: a column's
     update is one dot product subtracted, the multipliers scaled by the pivot's reciprocal;
     getrs's forward and back substitution, dividing by the pivots), compiled without
-    fast-math: it gives the bits of numpy's np.linalg.solve on these systems
-    (tests/kernels/test_particles.py), without a library call per particle."""
+    fast-math: it gave the bits of numpy's np.linalg.solve on 418 290 random systems on the
+    machine it was written on (a machine's LAPACK may order its sums otherwise, so
+    tests/wake/test_stretching.py checks the residual and agreement to round-off), without
+    a library call per particle."""
     matrix, rhs = _cayley_system(alpha, grad, dt, transposed)
     n = alpha.shape[1]
     out = np.empty((3, n))

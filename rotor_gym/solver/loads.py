@@ -178,12 +178,11 @@ def blade_loads(sim, st, geo, bound, u_mid) -> Loads:
     lifting = np.ones((nc + 1, nsw), dtype=bool)
     lifting[:, :nh] = False
     lifting = np.concatenate([lifting.ravel(), np.ones(nc * (nsw + 1), dtype=bool)])
-    theta_dot = math.radians(st.collective_deg - st.prev_collective_deg) / sim.dt
-    velocity_args = (st.hub_z, sim.omega, st.climb_velocity_m_s, theta_dot, math.radians(sim.rotor.precone_deg))
-    precone = velocity_args[-1]
+    velocity_args = sim.blade_kinematics(st)
+    hub_z, omega, climb, theta_dot, precone = velocity_args
     force, urel, f_unst, mom_z, mom_u_z = _segment_forces(
         x1b, x2b, gb, np.ascontiguousarray(te_gamma, dtype=np.float64), nc * nsw, per_blade, lifting,
-        np.ascontiguousarray(u_mid, dtype=np.float64), st.freestream, st.hub_z, sim.omega, st.climb_velocity_m_s,
+        np.ascontiguousarray(u_mid, dtype=np.float64), st.freestream, hub_z, omega, climb,
         theta_dot, math.cos(precone), math.sin(precone), sim.rho, np.ascontiguousarray(st.gamma[:nb]),
         np.ascontiguousarray(st.gamma_prev[:nb]), sim.dt, lat.areas, np.ascontiguousarray(geo["panel_nodes"][:nb]),
         np.ascontiguousarray(geo["normals"][:nb]))

@@ -97,7 +97,11 @@ class _LatticeEntry:
     stacked: np.ndarray  # ring nodes (hub strip included), panel nodes, collocation points, normals as rows (K, 3)
     sizes: list  # the four row counts
     at_zero: np.ndarray  # the stacked rows of every blade at azimuth 0, hub at z = 0 (nb, K, 3)
-    influence_inputs: tuple | None = None  # Simulation._influence_inputs, once asked for
+    # what the influence matrix is built from, at azimuth 0 with the hub at z = 0: every
+    # blade's collocation points (M, 3), normals (M, 3) and bound-ring corners (K, 4, 3)
+    collocation0: np.ndarray
+    normals0: np.ndarray
+    rings0: np.ndarray
 
 
 class Simulation:
@@ -314,8 +318,9 @@ class Simulation:
     def _local_stacked(self, collective_deg: float):
         """The _LatticeEntry of this collective: the blade-0 lattice; its ring nodes (hub
         strip included), panel nodes, collocation points and normals stacked as rows (K, 3);
-        the four row counts; and the stacked rows of every blade at azimuth 0, hub at z = 0
-        (nb, K, 3). Built once per collective and cached."""
+        the four row counts; the stacked rows of every blade at azimuth 0, hub at z = 0
+        (nb, K, 3), and from them the influence matrix's inputs. Built once per collective
+        and cached."""
         key = round(float(collective_deg), 12)
         cached = self._lattice_cache.get(key)
         if cached is None:
@@ -329,35 +334,29 @@ class Simulation:
             at_zero = np.empty((self.nb,) + stacked.shape)
             for b in range(self.nb):
                 at_zero[b] = stacked @ rotation_z(0.0 + 2.0 * math.pi * b / self.nb).T
-            cached = _LatticeEntry(lat, stacked, [r.shape[0] for r in rows], at_zero)
+            n_ring, n_panel, n_col = (r.shape[0] for r in rows[:3])
+            n_pts = n_ring + n_panel + n_col
+            ring_shape = (self.nb, lat.ring_nodes.shape[0], lat.ring_nodes.shape[1] + self.n_hub, 3)
+            cached = _LatticeEntry(lat, stacked, [r.shape[0] for r in rows], at_zero,
+                                   np.ascontiguousarray(at_zero[:, n_ring + n_panel:n_pts].reshape(-1, 3)),
+                                   np.ascontiguousarray(at_zero[:, n_pts:].reshape(-1, 3)),
+                                   ring_corners(at_zero[:, :n_ring].reshape(ring_shape)))
             if len(self._lattice_cache) > 64:
                 self._lattice_cache.clear()
             self._lattice_cache[key] = cached
         return cached
 
-    def _influence_inputs(self, collective_deg: float):
-        """Collocation points (M, 3), normals (M, 3) and bound-ring corners (K, 4, 3) of every
-        blade at azimuth 0 with the hub at z = 0, at this collective: what the influence
-        matrix is built from (cached with the lattice)."""
-        entry = self._local_stacked(collective_deg)
-        if entry.influence_inputs is None:
-            lat, sizes, at_zero = entry.lattice, entry.sizes, entry.at_zero
-            n_ring, n_panel, n_col, _ = sizes
-            n_pts = n_ring + n_panel + n_col
-            ring_shape = (lat.ring_nodes.shape[0], lat.ring_nodes.shape[1] + self.n_hub, 3)
-            pts = np.ascontiguousarray(at_zero[:, n_ring + n_panel:n_pts].reshape(-1, 3))
-            nrm = np.ascontiguousarray(at_zero[:, n_pts:].reshape(-1, 3))
-            rings = ring_corners(at_zero[:, :n_ring].reshape((self.nb,) + ring_shape))
-            entry.influence_inputs = (pts, nrm, rings)
-        return entry.influence_inputs
-
     def blade_velocity(self, st: SolverState, x: np.ndarray) -> np.ndarray:
         """Velocity of blade material points x (..., 3) in state st: rotation, hub motion,
         pitch rate (about each point's feathering axis: the radial direction tilted by the
         precone)."""
+        return rigid_velocity(x, *self.blade_kinematics(st))
+
+    def blade_kinematics(self, st: SolverState) -> tuple:
+        """rigid_velocity's arguments after the points in state st: (hub height, rotor speed,
+        climb velocity, pitch rate, precone in rad)."""
         theta_dot = math.radians(st.collective_deg - st.prev_collective_deg) / self.dt
-        return rigid_velocity(x, st.hub_z, self.omega, st.climb_velocity_m_s, theta_dot,
-                              math.radians(self.rotor.precone_deg))
+        return st.hub_z, self.omega, st.climb_velocity_m_s, theta_dot, math.radians(self.rotor.precone_deg)
 
     # ------------------------------------------------------------------ sources
     def sources(self, st: SolverState, geo=None) -> Sources:
@@ -550,7 +549,8 @@ class Simulation:
         # The points and ring corners at azimuth 0 with the hub at z = 0 are the lattice
         # cache's; moved up by the hub height here as _geometry moves them (x + hub_z).
         nb, nc, ns, nsw = self.nb, self.nc, self.ns, self.nsw
-        pts0, nrm, rings0 = self._influence_inputs(st.collective_deg)
+        entry = self._local_stacked(st.collective_deg)
+        pts0, nrm, rings0 = entry.collocation0, entry.normals0, entry.rings0
         # with blade symmetry only blade 0's rows are kept, so only its points are needed
         n_rows = nc * ns if self.symmetric else nb * nc * ns
         pts = pts0[:n_rows].copy()

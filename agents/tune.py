@@ -1,0 +1,194 @@
+"""Hyperparameter search through rl-zoo3's Optuna route (needs `pip install -e ".[zoo]"`).
+
+    python -m agents.tune --algo ppo --fidelity bemt --trials 40 --timesteps 50000 \\
+        --out agents/results/optuna/ppo_bemt
+
+runs `rl_zoo3.train -optimize` on RotorGroundEffect-v1 with agents/hyperparams/<algo>.yml as
+the base (what the search does not sample is the shipped value), this task's search space
+(below) in place of rl-zoo3's generic one, TPE sampling and median pruning, and writes into --out:
+
+    study.log            the Optuna study (JournalStorage): resume by running the same command
+    trials/trial_N/      rl-zoo3's evaluation log of each trial
+    logs/                rl-zoo3's own logs and its CSV report of the trials
+    search.json          command, commit, machine, space, every trial (state, value,
+                         parameters, time) and the best one
+    best.yml             the best trial's hyperparameters in rl-zoo3 format, keyed by the env
+                         id and with the yml's own fidelity, for `agents.train --hyperparams`
+
+Seeds: the search's environments are seeded from --seed (default 20000: the training
+workers are 0.., the evaluation callback 10000.., the evaluation 1000..1099, so the search
+never sees an evaluation seed). Its objective is rl-zoo3's: the mean return of the last
+evaluation (--eval-episodes episodes, deterministic policy) after --timesteps decisions.
+
+Why a space of its own: rl-zoo3's PPO sampler replaces the whole policy_kwargs (so the
+shipped log_std_init -1, which keeps the first collective jumps small, would be lost), and
+spans gamma down to 0.97 and rollouts of 4096 decisions, longer than a training run's
+evaluation interval here. The space below keeps each parameter within a factor of about 4
+of the shipped value, and samples log_std_init and the width of the networks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from agents.common import ALGORITHMS, ENV_ID, hyperparams_file, limit_threads, load_hyperparams, machine, provenance
+from rotor_gym.fidelity import ENV_FIDELITIES
+
+SEARCH_SEED = 20_000
+
+
+def sample_ppo(trial, n_actions: int, n_envs: int, additional_args: dict) -> dict:
+    """PPO's space: rollout, minibatch, epochs, discount, GAE, step size, clipping, entropy,
+    the initial action noise and the network width."""
+    n_steps = trial.suggest_categorical("n_steps", [128, 256, 512])
+    batch_size = trial.suggest_categorical("batch_size", [32, 64, 128])
+    width = trial.suggest_categorical("net_width", [64, 128])
+    return {
+        "n_steps": n_steps,
+        "batch_size": min(batch_size, n_steps * n_envs),
+        "n_epochs": trial.suggest_categorical("n_epochs", [5, 10, 20]),
+        "gamma": trial.suggest_categorical("gamma", [0.98, 0.99, 0.995]),
+        "gae_lambda": trial.suggest_categorical("gae_lambda", [0.9, 0.95, 0.98]),
+        "learning_rate": trial.suggest_float("learning_rate", 1e-4, 1e-3, log=True),
+        "clip_range": trial.suggest_categorical("clip_range", [0.1, 0.2, 0.3]),
+        "ent_coef": trial.suggest_float("ent_coef", 1e-8, 1e-2, log=True),
+        "policy_kwargs": {"log_std_init": trial.suggest_float("log_std_init", -2.0, 0.0),
+                          "net_arch": {"pi": [width, width], "vf": [width, width]}},
+    }
+
+
+def sample_sac(trial, n_actions: int, n_envs: int, additional_args: dict) -> dict:
+    """SAC's space: step size, minibatch, discount, target averaging, updates per step,
+    warm-up and the network width."""
+    width = trial.suggest_categorical("net_width", [64, 256])
+    return {
+        "learning_rate": trial.suggest_float("learning_rate", 1e-4, 1e-3, log=True),
+        "batch_size": trial.suggest_categorical("batch_size", [128, 256, 512]),
+        "gamma": trial.suggest_categorical("gamma", [0.98, 0.99, 0.995]),
+        "tau": trial.suggest_categorical("tau", [0.005, 0.01, 0.02]),
+        "gradient_steps": trial.suggest_categorical("gradient_steps", [1, 2]),
+        "learning_starts": trial.suggest_categorical("learning_starts", [1000, 5000]),
+        "policy_kwargs": {"net_arch": [width, width]},
+    }
+
+
+SAMPLERS = {"ppo": sample_ppo, "sac": sample_sac}
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--algo", choices=ALGORITHMS, default="ppo")
+    p.add_argument("--fidelity", choices=ENV_FIDELITIES, default=None, help="default: the yml's env_kwargs")
+    p.add_argument("--trials", type=int, default=40, help="trials in all (a resumed study counts those it has)")
+    p.add_argument("--timesteps", type=int, default=50_000, help="decisions a trial trains for")
+    p.add_argument("--evaluations", type=int, default=4, help="evaluations a trial (the pruner's checkpoints)")
+    p.add_argument("--eval-episodes", type=int, default=10)
+    p.add_argument("--startup-trials", type=int, default=8, help="random trials before TPE and before any pruning")
+    p.add_argument("--seed", type=int, default=SEARCH_SEED)
+    p.add_argument("--threads", type=int, default=None, help="numba threads (default: the cores)")
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--allow-dirty", action="store_true", help="search from a tree with uncommitted changes (recorded)")
+    args = p.parse_args(argv)
+    for name in ("trials", "timesteps", "evaluations", "eval_episodes"):
+        if getattr(args, name) < 1:
+            p.error(f"--{name.replace('_', '-')}={getattr(args, name)} must be >= 1")
+    if args.startup_trials < 0:
+        p.error(f"--startup-trials={args.startup_trials} must be >= 0")
+    if 1000 - 2 < args.seed < 1100:  # the search seeds its two workers seed, seed + 1
+        p.error(f"--seed={args.seed}: the search's seeds would meet the evaluation seeds 1000..1099")
+    return args
+
+
+def zoo_argv(args, study: Path) -> list[str]:
+    """rl_zoo3.train's command line for this search."""
+    argv = ["--algo", args.algo, "--env", ENV_ID, "--gym-packages", "rotor_gym",
+            "--conf-file", str(hyperparams_file(args.algo)), "-optimize",
+            "--max-total-trials", str(args.trials), "--n-trials", str(args.trials),
+            "--n-timesteps", str(args.timesteps), "--n-evaluations", str(args.evaluations),
+            "--eval-episodes", str(args.eval_episodes), "--n-startup-trials", str(args.startup_trials),
+            "--sampler", "tpe", "--pruner", "median", "--seed", str(args.seed), "--num-threads", "1",
+            "--storage", str(study), "--study-name", f"{args.algo}-{ENV_ID}",
+            "--log-folder", str(args.out / "logs"), "--optimization-log-path", str(args.out / "trials"),
+            "--no-optim-plots", "--verbose", "1"]
+    if args.fidelity is not None:
+        argv += ["--env-kwargs", f"fidelity:'{args.fidelity}'"]
+    return argv
+
+
+def summary(study, args, argv: list[str], source: dict) -> dict:
+    """search.json: what ran and every trial of the study."""
+    from optuna.trial import TrialState
+
+    trials = [{"number": t.number, "state": t.state.name, "value": t.value, "params": t.params,
+               "intermediate_values": {str(k): v for k, v in sorted(t.intermediate_values.items())},
+               "duration_s": t.duration.total_seconds() if t.duration is not None else None}
+              for t in study.trials]
+    complete = [t for t in study.trials if t.state == TrialState.COMPLETE]
+    best = max(complete, key=lambda t: t.value) if complete else None
+    return {"algo": args.algo, "env_id": ENV_ID, "fidelity": args.fidelity, "timesteps_per_trial": args.timesteps,
+            "evaluations_per_trial": args.evaluations, "eval_episodes": args.eval_episodes,
+            "startup_trials": args.startup_trials, "seed": args.seed, "sampler": "TPE (multivariate)",
+            "pruner": "median", "objective": "mean return of the trial's last evaluation",
+            "base_hyperparams_file": str(hyperparams_file(args.algo)),
+            "counts": {s.name: sum(t.state == s for t in study.trials) for s in TrialState},
+            "best": None if best is None else {"number": best.number, "value": best.value, "params": best.params},
+            "trials": trials, "rl_zoo3_argv": argv, "command": " ".join(sys.argv), "machine": machine(),
+            "allow_dirty": bool(args.allow_dirty), **source}
+
+
+def best_yml(study, args) -> str:
+    """The best trial's hyperparameters over the shipped file's entry, in rl-zoo3 format."""
+    import optuna
+    import yaml
+
+    hp = load_hyperparams(algo=args.algo)
+    best = max((t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE), key=lambda t: t.value)
+    sampled = SAMPLERS[args.algo](optuna.trial.FixedTrial(best.params), 1, int(hp["n_envs"]), {})
+    policy_kwargs = {**hp.get("policy_kwargs", {}), **sampled.pop("policy_kwargs")}
+    hp.update(sampled)
+    hp["policy_kwargs"] = repr(policy_kwargs)
+    hp["normalize"] = repr(hp["normalize"])
+    head = (f"# The best trial ({best.number}, objective {best.value:.2f}) of the search in search.json beside this\n"
+            f"# file, over {hyperparams_file(args.algo).name}; written by agents.tune.\n")
+    return head + yaml.safe_dump({ENV_ID: hp}, sort_keys=False)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        import optuna
+        from rl_zoo3 import hyperparams_opt
+        from rl_zoo3 import train as zoo_train
+    except ImportError as exc:
+        raise SystemExit(f"agents.tune needs rl-zoo3 and Optuna: pip install -e \".[zoo]\" ({exc})")
+    from rotor_gym.io.files import atomic_path, write_json
+
+    env_kwargs = {} if args.fidelity is None else {"fidelity": args.fidelity}
+    source = provenance(env_kwargs)
+    if source["git_dirty"] and not args.allow_dirty:
+        raise SystemExit("tune: the source tree has uncommitted changes; commit them, or pass --allow-dirty (recorded)")
+    limit_threads(1, args.threads)
+    args.out.mkdir(parents=True, exist_ok=True)
+    study_path = args.out / "study.log"
+    # rl-zoo3 looks the sampler up by the algorithm's name when each trial starts
+    hyperparams_opt.HYPERPARAMS_SAMPLER[args.algo] = SAMPLERS[args.algo]
+    argv = zoo_argv(args, study_path)
+    saved, sys.argv = sys.argv, ["rl_zoo3.train", *argv]
+    try:
+        zoo_train.train()
+    finally:
+        sys.argv = saved
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(study_path)))
+    study = optuna.load_study(study_name=f"{args.algo}-{ENV_ID}", storage=storage)
+    write_json(args.out / "search.json", summary(study, args, argv, source))
+    if any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
+        with atomic_path(args.out / "best.yml") as tmp:
+            Path(tmp).write_text(best_yml(study, args))
+    print(f"tune: {len(study.trials)} trials -> {args.out / 'search.json'}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -19,6 +19,8 @@ Seeds: the search's environments are seeded from --seed (default 20000: the trai
 workers are 0.., the evaluation callback 10000.., the evaluation 1000..1099, so the search
 never sees an evaluation seed). Its objective is rl-zoo3's: the mean return of the last
 evaluation (--eval-episodes episodes, deterministic policy) after --timesteps decisions.
+The first trials (--shipped-trials, default 2) are the shipped hyperparameters, queued: the
+search is measured against them, and their spread is the objective's noise.
 
 Why a space of its own: rl-zoo3's PPO sampler replaces the whole policy_kwargs (so the
 shipped log_std_init -1, which keeps the first collective jumps small, would be lost), and
@@ -77,6 +79,48 @@ def sample_sac(trial, n_actions: int, n_envs: int, additional_args: dict) -> dic
 SAMPLERS = {"ppo": sample_ppo, "sac": sample_sac}
 
 
+class _Recorder:
+    """A trial that answers every suggestion with its first choice or lower bound and keeps
+    what it was offered: the space of a sampler, read without Optuna."""
+
+    def __init__(self):
+        self.space = {}
+
+    def suggest_categorical(self, name, choices):
+        self.space[name] = ("categorical", tuple(choices))
+        return choices[0]
+
+    def suggest_float(self, name, low, high, log=False):
+        self.space[name] = ("float", (low, high))
+        return low
+
+
+def space(algo: str) -> dict:
+    """{parameter: ("categorical", choices) or ("float", (low, high))} of the algorithm's sampler."""
+    recorder = _Recorder()
+    SAMPLERS[algo](recorder, 1, 2, {})
+    return recorder.space
+
+
+def shipped_point(algo: str) -> dict:
+    """The shipped hyperparameters (agents/hyperparams/<algo>.yml) as a point of the space,
+    a float clamped into its range (PPO's ent_coef 0 becomes the floor, 1e-8)."""
+    hp = load_hyperparams(algo=algo)
+    values = {**hp, **hp.get("policy_kwargs", {})}
+    arch = hp["policy_kwargs"]["net_arch"]
+    values["net_width"] = (arch["pi"] if isinstance(arch, dict) else arch)[0]
+    point = {}
+    for name, (kind, dom) in space(algo).items():
+        value = values[name]
+        if kind == "categorical":
+            if value not in dom:
+                raise ValueError(f"shipped {name}={value!r} is not one of the search's choices {dom}")
+        else:
+            value = min(max(float(value), dom[0]), dom[1])
+        point[name] = value
+    return point
+
+
 def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", choices=ALGORITHMS, default="ppo")
@@ -86,6 +130,8 @@ def parse_args(argv=None):
     p.add_argument("--evaluations", type=int, default=4, help="evaluations a trial (the pruner's checkpoints)")
     p.add_argument("--eval-episodes", type=int, default=10)
     p.add_argument("--startup-trials", type=int, default=8, help="random trials before TPE and before any pruning")
+    p.add_argument("--shipped-trials", type=int, default=2,
+                   help="trials of the shipped hyperparameters queued first (two: their spread is the objective's noise)")
     p.add_argument("--seed", type=int, default=SEARCH_SEED)
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: the cores)")
     p.add_argument("--out", type=Path, required=True)
@@ -94,8 +140,9 @@ def parse_args(argv=None):
     for name in ("trials", "timesteps", "evaluations", "eval_episodes"):
         if getattr(args, name) < 1:
             p.error(f"--{name.replace('_', '-')}={getattr(args, name)} must be >= 1")
-    if args.startup_trials < 0:
-        p.error(f"--startup-trials={args.startup_trials} must be >= 0")
+    for name in ("startup_trials", "shipped_trials"):
+        if getattr(args, name) < 0:
+            p.error(f"--{name.replace('_', '-')}={getattr(args, name)} must be >= 0")
     if 1000 - 2 < args.seed < 1100:  # the search seeds its two workers seed, seed + 1
         p.error(f"--seed={args.seed}: the search's seeds would meet the evaluation seeds 1000..1099")
     return args
@@ -122,6 +169,7 @@ def summary(study, args, argv: list[str], source: dict) -> dict:
     from optuna.trial import TrialState
 
     trials = [{"number": t.number, "state": t.state.name, "value": t.value, "params": t.params,
+               "shipped": bool(t.user_attrs.get("shipped", False)),
                "intermediate_values": {str(k): v for k, v in sorted(t.intermediate_values.items())},
                "duration_s": t.duration.total_seconds() if t.duration is not None else None}
               for t in study.trials]
@@ -134,6 +182,8 @@ def summary(study, args, argv: list[str], source: dict) -> dict:
             "base_hyperparams_file": str(hyperparams_file(args.algo)),
             "counts": {s.name: sum(t.state == s for t in study.trials) for s in TrialState},
             "best": None if best is None else {"number": best.number, "value": best.value, "params": best.params},
+            "shipped_point": shipped_point(args.algo),
+            "shipped_values": [t.value for t in complete if t.user_attrs.get("shipped", False)],
             "trials": trials, "rl_zoo3_argv": argv, "command": " ".join(sys.argv), "machine": machine(),
             "allow_dirty": bool(args.allow_dirty), **source}
 
@@ -174,13 +224,18 @@ def main(argv=None) -> int:
     study_path = args.out / "study.log"
     # rl-zoo3 looks the sampler up by the algorithm's name when each trial starts
     hyperparams_opt.HYPERPARAMS_SAMPLER[args.algo] = SAMPLERS[args.algo]
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(study_path)))
+    study = optuna.create_study(study_name=f"{args.algo}-{ENV_ID}", storage=storage, direction="maximize",
+                                load_if_exists=True)
+    if not study.trials:  # a new study: the shipped configuration first, rl-zoo3 runs queued trials before sampling
+        for _ in range(args.shipped_trials):
+            study.enqueue_trial(shipped_point(args.algo), user_attrs={"shipped": True})
     argv = zoo_argv(args, study_path)
     saved, sys.argv = sys.argv, ["rl_zoo3.train", *argv]
     try:
         zoo_train.train()
     finally:
         sys.argv = saved
-    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(study_path)))
     study = optuna.load_study(study_name=f"{args.algo}-{ENV_ID}", storage=storage)
     write_json(args.out / "search.json", summary(study, args, argv, source))
     if any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):

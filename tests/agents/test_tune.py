@@ -46,22 +46,21 @@ def test_every_corner_of_the_space_is_a_valid_sb3_configuration(algo, pick):
 
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_the_shipped_hyperparameters_are_a_point_of_the_space(algo):
-    """The search can find the shipped configuration: each sampled parameter's shipped value
-    is one of its choices or inside its range (PPO's ent_coef 0 at the range's floor, 1e-8)."""
+    """The search starts from the shipped configuration: each sampled parameter's shipped value
+    is one of its choices or inside its range (PPO's ent_coef 0 at the range's floor, 1e-8),
+    and the point gives back the shipped SB3 arguments."""
     hp = load_hyperparams(algo=algo)
-    trial = _Trial()
-    tune.SAMPLERS[algo](trial, 1, int(hp["n_envs"]), {})
-    shipped = {**hp, **hp["policy_kwargs"]}
-    arch = hp["policy_kwargs"]["net_arch"]
-    shipped["net_width"] = (arch["pi"] if isinstance(arch, dict) else arch)[0]
-    for name, (kind, space) in trial.offered.items():
-        value = shipped[name]
-        if kind == "categorical":
-            assert value in space, (name, value, space)
-        elif name == "ent_coef" and value == 0:
-            assert space[0] <= 1e-8
+    point = tune.shipped_point(algo)
+    assert set(point) == set(tune.space(algo))
+    sampled = tune.SAMPLERS[algo](_Trial(point), 1, int(hp["n_envs"]), {})
+    for name, value in sampled.items():
+        if name == "policy_kwargs":
+            for key, v in value.items():
+                assert v == hp["policy_kwargs"][key], (key, v)
+        elif name == "ent_coef" and hp[name] == 0:
+            assert value == tune.space(algo)[name][1][0] <= 1e-8
         else:
-            assert space[0] <= value <= space[1], (name, value, space)
+            assert value == hp[name], (name, value, hp[name])
 
 
 def test_search_seeds_stay_apart_from_the_evaluation_seeds(tmp_path):
@@ -83,11 +82,12 @@ def test_a_two_trial_search_through_rl_zoo3_writes_its_record(tmp_path):
     import yaml
 
     out = tmp_path / "search"
-    assert tune.main(["--fidelity", "bemt", "--trials", "2", "--timesteps", "512", "--evaluations", "1",
+    assert tune.main(["--fidelity", "bemt", "--trials", "2", "--shipped-trials", "1", "--timesteps", "512", "--evaluations", "1",
                       "--eval-episodes", "1", "--startup-trials", "1", "--threads", "1", "--out", str(out),
                       "--allow-dirty"]) == 0
     record = json.loads((out / "search.json").read_text())
     assert len(record["trials"]) == 2 and record["counts"]["COMPLETE"] >= 1
+    assert record["trials"][0]["shipped"] and record["trials"][0]["params"] == tune.shipped_point("ppo")
     assert record["seed"] == tune.SEARCH_SEED and record["fidelity"] == "bemt"
     best = record["best"]
     assert best["value"] == max(t["value"] for t in record["trials"] if t["state"] == "COMPLETE")

@@ -9,7 +9,6 @@ from .segments import (
     CORE_VATISTAS,
     core_code,
     ring_normal_influence,
-    segment_images,
     segments_on_points,
     segments_on_targets,
 )
@@ -23,7 +22,6 @@ __all__ = [
     "stretching_rate",
     "segments_on_points",
     "segments_on_targets",
-    "segment_images",
     "ring_normal_influence",
     "core_code",
     "CORE_SINGULAR",

@@ -12,7 +12,7 @@ A point within eps*|r0| of an end point gets nothing from that segment; the sing
 segment also gives nothing within eps*|r0| of its line.
 
 Images in the ground plane z = 0, u_img(x) = R u(R x), R = diag(1, 1, -1): the velocity
-kernels take them as segments of their own (segment_images: R x1 to R x2 with -G); the
+kernels take them as segments of their own (_kernel_segments: R x1 to R x2 with -G); the
 influence matrix, built once per collective and height, reflects the point instead.
 """
 
@@ -191,21 +191,10 @@ def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground, a, l
             a[i, k] = ux * nx + uy * ny + uz * nz
 
 
-def segment_images(x1, x2, gamma):
-    """Segments (S, 3) and their images in z = 0, concatenated: the image of a segment from
-    x1 to x2 with circulation G runs from R x1 to R x2 with -G, R = diag(1, 1, -1), which
-    is u_img(x) = R u(R x) written as segments."""
-    i1 = x1.copy()
-    i2 = x2.copy()
-    i1[:, 2] = -i1[:, 2]
-    i2[:, 2] = -i2[:, 2]
-    return np.concatenate([x1, i1]), np.concatenate([x2, i2]), np.concatenate([gamma, -gamma])
-
-
 def segments_on_targets(tpos, tcore2, x1, x2, gamma, rc2, core, n_vat, out):
     """Add to out (3, M) the velocity at tpos (3, M) of segments x1, x2 (3, S) with
     circulation gamma and core squared rc2 (S,), seen through rc2 + tcore2 (M,). No
-    images: pass them as segments (segment_images). The bits do not depend on the number
+    images: pass them as segments (R x1 to R x2 with -G, as segments_on_points does). The bits do not depend on the number
     of threads."""
     m = tpos.shape[1]
     run_blocks(_segments_on_targets, m, m * x1.shape[1], tpos, tcore2, x1, x2, gamma, rc2, core, float(n_vat), out,
@@ -218,7 +207,7 @@ def segments_on_points(targets, x1, x2, gamma, rc, core, n_vat, ground, out, tar
     Segments of zero circulation are skipped. target_core2 (M,), optional: a target of
     finite size (a vortex particle) sees each segment through the combined core
     sqrt(rc^2 + target_core2), as particles see each other through their mixed cores. With
-    ground=True the image system in z = 0 is added (segment_images' segments, after the
+    ground=True the image system in z = 0 is added (as segments of their own, after the
     segments themselves).
     """
     f8 = np.float64

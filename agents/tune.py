@@ -1,6 +1,6 @@
 """Hyperparameter search through rl-zoo3's Optuna route (needs `pip install -e ".[zoo]"`).
 
-    python -m agents.tune --algo ppo --fidelity bemt --trials 40 --timesteps 50000 \\
+    python -m agents.tune --algo ppo --fidelity bemt --trials 30 --timesteps 50000 \\
         --out agents/results/optuna/ppo_bemt
 
 runs `rl_zoo3.train -optimize` on RotorGroundEffect-v1 with agents/hyperparams/<algo>.yml as
@@ -10,8 +10,8 @@ the base (what the search does not sample is the shipped value), this task's sea
     study.log            the Optuna study (JournalStorage): resume by running the same command
     trials/trial_N/      rl-zoo3's evaluation log of each trial
     logs/                rl-zoo3's own logs and its CSV report of the trials
-    search.json          command, commit, machine, space, every trial (state, value,
-                         parameters, time) and the best one
+    search.json          command, commit, machine, the space, every trial (state, value,
+                         parameters, intermediate values, time) and the best one
     best.yml             the best trial's hyperparameters in rl-zoo3 format, keyed by the env
                          id and with the yml's own fidelity, for `agents.train --hyperparams`
 
@@ -25,8 +25,10 @@ search is measured against them, and their spread is the objective's noise.
 Why a space of its own: rl-zoo3's PPO sampler replaces the whole policy_kwargs (so the
 shipped log_std_init -1, which keeps the first collective jumps small, would be lost), and
 spans gamma down to 0.97 and rollouts of 4096 decisions, longer than a training run's
-evaluation interval here. The space below keeps each parameter within a factor of about 4
-of the shipped value, and samples log_std_init and the width of the networks.
+evaluation interval here. The space below keeps the rollout, minibatch, epochs, discount
+and step size within a factor of 2-3 of the shipped values, spans the entropy bonus from
+none (1e-8) to 1e-2, and samples log_std_init and the width of the networks. As in any
+rl-zoo3 search, VecNormalize's reward scaling keeps the yml's gamma in every trial.
 """
 
 from __future__ import annotations
@@ -125,7 +127,7 @@ def parse_args(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--algo", choices=ALGORITHMS, default="ppo")
     p.add_argument("--fidelity", choices=ENV_FIDELITIES, default=None, help="default: the yml's env_kwargs")
-    p.add_argument("--trials", type=int, default=40, help="trials in all (a resumed study counts those it has)")
+    p.add_argument("--trials", type=int, default=30, help="trials in all (a resumed study counts those it has)")
     p.add_argument("--timesteps", type=int, default=50_000, help="decisions a trial trains for")
     p.add_argument("--evaluations", type=int, default=4, help="evaluations a trial (the pruner's checkpoints)")
     p.add_argument("--eval-episodes", type=int, default=10)
@@ -180,6 +182,7 @@ def summary(study, args, argv: list[str], source: dict) -> dict:
             "startup_trials": args.startup_trials, "seed": args.seed, "sampler": "TPE (multivariate)",
             "pruner": "median", "objective": "mean return of the trial's last evaluation",
             "base_hyperparams_file": str(hyperparams_file(args.algo)),
+            "space": {name: [kind, list(dom)] for name, (kind, dom) in space(args.algo).items()},
             "counts": {s.name: sum(t.state == s for t in study.trials) for s in TrialState},
             "best": None if best is None else {"number": best.number, "value": best.value, "params": best.params},
             "shipped_point": shipped_point(args.algo),

@@ -89,6 +89,7 @@ def test_a_two_trial_search_through_rl_zoo3_writes_its_record(tmp_path):
     assert len(record["trials"]) == 2 and record["counts"]["COMPLETE"] >= 1
     assert record["trials"][0]["shipped"] and record["trials"][0]["params"] == tune.shipped_point("ppo")
     assert record["seed"] == tune.SEARCH_SEED and record["fidelity"] == "bemt"
+    assert set(record["space"]) == set(record["trials"][0]["params"])
     best = record["best"]
     assert best["value"] == max(t["value"] for t in record["trials"] if t["state"] == "COMPLETE")
     entry = yaml.safe_load((out / "best.yml").read_text())[ENV_ID]

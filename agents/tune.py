@@ -12,6 +12,8 @@ the base (what the search does not sample is the shipped value), this task's sea
     logs/                rl-zoo3's own logs and its CSV report of the trials
     search.json          command, commit, machine, the space, every trial (state, value,
                          parameters, intermediate values, time) and the best one
+    search.png           the trials' objectives against the shipped trials' (--replot draws
+                         it again from search.json)
     best.yml             the best trial's hyperparameters in rl-zoo3 format, keyed by the env
                          id and with the yml's own fidelity, for `agents.train --hyperparams`
 
@@ -138,6 +140,7 @@ def parse_args(argv=None):
     p.add_argument("--threads", type=int, default=None, help="numba threads (default: the cores)")
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--allow-dirty", action="store_true", help="search from a tree with uncommitted changes (recorded)")
+    p.add_argument("--replot", action="store_true", help="only draw OUT/search.png again from OUT/search.json")
     args = p.parse_args(argv)
     for name in ("trials", "timesteps", "evaluations", "eval_episodes"):
         if getattr(args, name) < 1:
@@ -208,8 +211,51 @@ def best_yml(study, args) -> str:
     return head + yaml.safe_dump({ENV_ID: hp}, sort_keys=False)
 
 
+def plot(record: dict, path) -> None:
+    """search.png: each trial's objective (pruned trials at their last evaluation), the
+    shipped trials marked and their range shaded, and the best so far."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # only in this plotting helper, which always writes a file
+    import matplotlib.pyplot as plt
+
+    from rotor_gym.io.files import save_figure
+
+    def last(t):
+        values = list(t["intermediate_values"].values())
+        return t["value"] if t["value"] is not None else (values[-1] if values else None)
+
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    shipped = [t["value"] for t in record["trials"] if t["shipped"] and t["state"] == "COMPLETE"]
+    if shipped:
+        ax.axhspan(min(shipped), max(shipped), color="0.85", label="shipped hyperparameters' range")
+    for state, marker, label in (("COMPLETE", "o", "complete"), ("PRUNED", "x", "pruned (last evaluation)")):
+        pts = [(t["number"], last(t)) for t in record["trials"]
+               if t["state"] == state and not t["shipped"] and last(t) is not None]
+        if pts:
+            ax.plot(*zip(*pts), marker, color="C0", ls="none", label=label)
+    ax.plot([t["number"] for t in record["trials"] if t["shipped"]], [t["value"] for t in record["trials"] if t["shipped"]],
+            "s", color="C3", ls="none", label="shipped hyperparameters")
+    best, running = float("-inf"), []
+    for t in record["trials"]:
+        if t["state"] == "COMPLETE":
+            best = max(best, t["value"])
+        running.append(best)
+    ax.step(range(len(running)), running, where="post", color="C1", label="best so far")
+    ax.set(xlabel="trial", ylabel="objective (mean return, last evaluation)",
+           title=f"{record['algo'].upper()} search on {record['env_id']} ({record['fidelity'] or 'yml preset'}), "
+                 f"{record['timesteps_per_trial']} decisions a trial")
+    ax.legend(fontsize=7, loc="lower right")
+    save_figure(fig, path)
+
+
 def main(argv=None) -> int:
     args = parse_args(argv)
+    if args.replot:
+        import json
+
+        plot(json.loads((args.out / "search.json").read_text()), args.out / "search.png")
+        return 0
     try:
         import optuna
         from rl_zoo3 import hyperparams_opt
@@ -240,7 +286,9 @@ def main(argv=None) -> int:
     finally:
         sys.argv = saved
     study = optuna.load_study(study_name=f"{args.algo}-{ENV_ID}", storage=storage)
-    write_json(args.out / "search.json", summary(study, args, argv, source))
+    record = summary(study, args, argv, source)
+    write_json(args.out / "search.json", record)
+    plot(record, args.out / "search.png")
     if any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
         with atomic_path(args.out / "best.yml") as tmp:
             Path(tmp).write_text(best_yml(study, args))

@@ -96,3 +96,6 @@ def test_a_two_trial_search_through_rl_zoo3_writes_its_record(tmp_path):
     assert entry["learning_rate"] == best["params"]["learning_rate"]
     assert entry["env_kwargs"] == {"fidelity": "default"}  # trains on the registered preset
     assert "log_std_init" in entry["policy_kwargs"]
+    assert (out / "search.png").stat().st_size > 0
+    (out / "search.png").unlink()
+    assert tune.main(["--replot", "--out", str(out)]) == 0 and (out / "search.png").exists()

@@ -194,8 +194,8 @@ def _ring_normal_influence(points, normals, rings, rc, core, n_vat, ground, a, l
 def segments_on_targets(tpos, tcore2, x1, x2, gamma, rc2, core, n_vat, out):
     """Add to out (3, M) the velocity at tpos (3, M) of segments x1, x2 (3, S) with
     circulation gamma and core squared rc2 (S,), seen through rc2 + tcore2 (M,). No
-    images: pass them as segments (R x1 to R x2 with -G, as segments_on_points does). The bits do not depend on the number
-    of threads."""
+    images: pass them as segments (R x1 to R x2 with -G, as segments_on_points does). The
+    bits do not depend on the number of threads."""
     m = tpos.shape[1]
     run_blocks(_segments_on_targets, m, m * x1.shape[1], tpos, tcore2, x1, x2, gamma, rc2, core, float(n_vat), out,
                block=BLOCK)

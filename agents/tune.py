@@ -45,6 +45,11 @@ from rotor_gym.fidelity import ENV_FIDELITIES
 SEARCH_SEED = 20_000
 
 
+def study_name(algo: str) -> str:
+    """The Optuna study's name in the journal (rl-zoo3's --study-name)."""
+    return f"{algo}-{ENV_ID}"
+
+
 def sample_ppo(trial, n_actions: int, n_envs: int, additional_args: dict) -> dict:
     """PPO's space: rollout, minibatch, epochs, discount, GAE, step size, clipping, entropy,
     the initial action noise and the network width."""
@@ -161,7 +166,7 @@ def zoo_argv(args, study: Path) -> list[str]:
             "--n-timesteps", str(args.timesteps), "--n-evaluations", str(args.evaluations),
             "--eval-episodes", str(args.eval_episodes), "--n-startup-trials", str(args.startup_trials),
             "--sampler", "tpe", "--pruner", "median", "--seed", str(args.seed), "--num-threads", "1",
-            "--storage", str(study), "--study-name", f"{args.algo}-{ENV_ID}",
+            "--storage", str(study), "--study-name", study_name(args.algo),
             "--log-folder", str(args.out / "logs"), "--optimization-log-path", str(args.out / "trials"),
             "--no-optim-plots", "--verbose", "1"]
     if args.fidelity is not None:
@@ -194,20 +199,19 @@ def summary(study, args, argv: list[str], source: dict) -> dict:
             "allow_dirty": bool(args.allow_dirty), **source}
 
 
-def best_yml(study, args) -> str:
-    """The best trial's hyperparameters over the shipped file's entry, in rl-zoo3 format."""
+def best_yml(best: dict, algo: str) -> str:
+    """The best trial (search.json's "best") over the shipped file's entry, in rl-zoo3 format."""
     import optuna
     import yaml
 
-    hp = load_hyperparams(algo=args.algo)
-    best = max((t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE), key=lambda t: t.value)
-    sampled = SAMPLERS[args.algo](optuna.trial.FixedTrial(best.params), 1, int(hp["n_envs"]), {})
+    hp = load_hyperparams(algo=algo)
+    sampled = SAMPLERS[algo](optuna.trial.FixedTrial(best["params"]), 1, int(hp["n_envs"]), {})
     policy_kwargs = {**hp.get("policy_kwargs", {}), **sampled.pop("policy_kwargs")}
     hp.update(sampled)
     hp["policy_kwargs"] = repr(policy_kwargs)
     hp["normalize"] = repr(hp["normalize"])
-    head = (f"# The best trial ({best.number}, objective {best.value:.2f}) of the search in search.json beside this\n"
-            f"# file, over {hyperparams_file(args.algo).name}; written by agents.tune.\n")
+    head = (f"# The best trial ({best['number']}, objective {best['value']:.2f}) of the search in search.json beside this\n"
+            f"# file, over {hyperparams_file(algo).name}; written by agents.tune.\n")
     return head + yaml.safe_dump({ENV_ID: hp}, sort_keys=False)
 
 
@@ -226,7 +230,7 @@ def plot(record: dict, path) -> None:
         return t["value"] if t["value"] is not None else (values[-1] if values else None)
 
     fig, ax = plt.subplots(figsize=(7, 3.8))
-    shipped = [t["value"] for t in record["trials"] if t["shipped"] and t["state"] == "COMPLETE"]
+    shipped = record["shipped_values"]
     if shipped:
         ax.axhspan(min(shipped), max(shipped), color="0.85", label="shipped hyperparameters' range")
     for state, marker, label in (("COMPLETE", "o", "complete"), ("PRUNED", "x", "pruned (last evaluation)")):
@@ -274,7 +278,7 @@ def main(argv=None) -> int:
     # rl-zoo3 looks the sampler up by the algorithm's name when each trial starts
     hyperparams_opt.HYPERPARAMS_SAMPLER[args.algo] = SAMPLERS[args.algo]
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(study_path)))
-    study = optuna.create_study(study_name=f"{args.algo}-{ENV_ID}", storage=storage, direction="maximize",
+    study = optuna.create_study(study_name=study_name(args.algo), storage=storage, direction="maximize",
                                 load_if_exists=True)
     if not study.trials:  # a new study: the shipped configuration first, rl-zoo3 runs queued trials before sampling
         for _ in range(args.shipped_trials):
@@ -285,13 +289,12 @@ def main(argv=None) -> int:
         zoo_train.train()
     finally:
         sys.argv = saved
-    study = optuna.load_study(study_name=f"{args.algo}-{ENV_ID}", storage=storage)
-    record = summary(study, args, argv, source)
+    record = summary(study, args, argv, source)  # the journal is read again: the trials rl-zoo3 ran
     write_json(args.out / "search.json", record)
     plot(record, args.out / "search.png")
-    if any(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials):
+    if record["best"] is not None:
         with atomic_path(args.out / "best.yml") as tmp:
-            Path(tmp).write_text(best_yml(study, args))
+            Path(tmp).write_text(best_yml(record["best"], args.algo))
     print(f"tune: {len(study.trials)} trials -> {args.out / 'search.json'}", file=sys.stderr)
     return 0
 

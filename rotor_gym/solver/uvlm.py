@@ -334,10 +334,11 @@ class Simulation:
             at_zero = np.empty((self.nb,) + stacked.shape)
             for b in range(self.nb):
                 at_zero[b] = stacked @ rotation_z(0.0 + 2.0 * math.pi * b / self.nb).T
-            n_ring, n_panel, n_col = (r.shape[0] for r in rows[:3])
+            sizes = [r.shape[0] for r in rows]
+            n_ring, n_panel, n_col, _ = sizes
             n_pts = n_ring + n_panel + n_col
             ring_shape = (self.nb, lat.ring_nodes.shape[0], lat.ring_nodes.shape[1] + self.n_hub, 3)
-            cached = _LatticeEntry(lat, stacked, [r.shape[0] for r in rows], at_zero,
+            cached = _LatticeEntry(lat, stacked, sizes, at_zero,
                                    np.ascontiguousarray(at_zero[:, n_ring + n_panel:n_pts].reshape(-1, 3)),
                                    np.ascontiguousarray(at_zero[:, n_pts:].reshape(-1, 3)),
                                    ring_corners(at_zero[:, :n_ring].reshape(ring_shape)))

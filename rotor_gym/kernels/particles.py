@@ -32,6 +32,7 @@ INV_FOUR_PI = 1.0 / (4.0 * math.pi)
 
 
 block = BLOCK  # targets per block; each compiled twin (_KERNELS) sees its own value
+LANES = 8  # a block's targets are computed in whole groups of this many (float32 lanes of AVX2)
 # Targets are taken in blocks; for each source the block's targets are updated
 # together, so the compiler vectorises over targets, not over sources, and each target's
 # sum runs over the sources in their order (rotor_gym/kernels/_jit.py).
@@ -59,8 +60,12 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
     for blk in range(blk_lo, blk_hi):
         i0 = blk * block
         nb = min(block, m - i0)
+        # the lanes computed: nb rounded up to whole vectors, so that no target is left to a
+        # scalar remainder loop (each costs as much as a vector of eight); the padding lanes
+        # see a benign core and are not kept
+        nv = min(block, (nb + LANES - 1) // LANES * LANES)
         acc = np.zeros((12, block), consts.dtype)
-        ca = np.zeros(block, consts.dtype)
+        ca = np.ones(block, consts.dtype)
         cb = np.zeros(block, consts.dtype)
         px = np.zeros(block, consts.dtype)
         py = np.zeros(block, consts.dtype)
@@ -84,7 +89,7 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
             s2j = ssig2[j]
             wv = one if j < n_vel else zero
             if grad:
-                for k in range(nb):
+                for k in range(nv):
                     dx = px[k] - sx
                     dy = py[k] - sy
                     dz = pz[k] - sz
@@ -119,7 +124,7 @@ def _particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_
                     acc[10, k] += fcz * dy + qax
                     acc[11, k] += fcz * dz
             else:
-                for k in range(nb):
+                for k in range(nv):
                     dx = px[k] - sx
                     dy = py[k] - sy
                     dz = pz[k] - sz

@@ -54,9 +54,15 @@ import numpy as np
 from ._jit import kernel, run_blocks
 from .particles import _BLOCKS, _CONSTANTS, _KERNELS
 
-# two leaves that are not separated are summed by the production particle kernel itself
+# two leaves that are not separated are summed by the production particle kernel itself,
+# in float64 or (near_precision="float32", the default) in its single-precision twin
 _direct = _KERNELS["float64"]
+_direct32 = _KERNELS["float32"]
 _DIRECT_BLOCK = _BLOCKS["float64"]
+_CONSTANTS32 = _CONSTANTS["float32"]
+assert _BLOCKS["float32"] == _DIRECT_BLOCK
+NEAR_PRECISIONS = ("float32", "float64")
+DEFAULT_NEAR_PRECISION = "float32"
 
 INV_FOUR_PI = 1.0 / (4.0 * math.pi)
 
@@ -338,9 +344,12 @@ def _grown(a):
 
 
 @kernel
-def _leaf_pairs(pair_a, pair_b, tpos, tsig2, tlo, thi, spos, salpha, ssig2, slo, shi, want_grad, consts, acc):
+def _leaf_pairs(pair_a, pair_b, tpos, tsig2, tlo, thi, tcentre, spos, salpha, ssig2, slo, shi, want_grad, single,
+                consts, acc):
     """Direct sums of the leaf pairs (target leaf pair_a[i], source leaf pair_b[i]), grouped
-    by target leaf (stable: the sources of one target leaf keep their order)."""
+    by target leaf (stable: the sources of one target leaf keep their order). single: in
+    float32, with the positions taken relative to the target leaf's centre (in float64)
+    first, so that single precision resolves the distances of the near field."""
     n_pairs = pair_a.shape[0]
     if n_pairs == 0:
         return
@@ -354,22 +363,53 @@ def _leaf_pairs(pair_a, pair_b, tpos, tsig2, tlo, thi, spos, salpha, ssig2, slo,
             b = pair_b[order[j]]
             total += shi[b] - slo[b]
             j += 1
-        bpos = np.empty((3, total))
-        balpha = np.empty((3, total))
-        bsig2 = np.empty(total)
-        w = 0
-        for q in range(i, j):
-            b = pair_b[order[q]]
-            for src in range(slo[b], shi[b]):
-                for c in range(3):
-                    bpos[c, w] = spos[c, src]
-                    balpha[c, w] = salpha[c, src]
-                bsig2[w] = ssig2[src]
-                w += 1
         t0 = tlo[a]
         t1 = thi[a]
-        _direct(tpos[:, t0:t1], tsig2[t0:t1], bpos, balpha, bsig2, total, 0 if want_grad else t1 - t0,
-                acc[0:3, t0:t1], acc[3:12, t0:t1], consts, 0, (t1 - t0 + _DIRECT_BLOCK - 1) // _DIRECT_BLOCK)
+        nt = t1 - t0
+        grad_from = 0 if want_grad else nt
+        blocks = (nt + _DIRECT_BLOCK - 1) // _DIRECT_BLOCK
+        if single:
+            c0 = tcentre[a, 0]
+            c1 = tcentre[a, 1]
+            c2 = tcentre[a, 2]
+            bpos = np.empty((3, total), np.float32)
+            balpha = np.empty((3, total), np.float32)
+            bsig2 = np.empty(total, np.float32)
+            w = 0
+            for q in range(i, j):
+                b = pair_b[order[q]]
+                for src in range(slo[b], shi[b]):
+                    bpos[0, w] = spos[0, src] - c0
+                    bpos[1, w] = spos[1, src] - c1
+                    bpos[2, w] = spos[2, src] - c2
+                    for c in range(3):
+                        balpha[c, w] = salpha[c, src]
+                    bsig2[w] = ssig2[src]
+                    w += 1
+            tp = np.empty((3, nt), np.float32)
+            ts = np.empty(nt, np.float32)
+            for k in range(nt):
+                tp[0, k] = tpos[0, t0 + k] - c0
+                tp[1, k] = tpos[1, t0 + k] - c1
+                tp[2, k] = tpos[2, t0 + k] - c2
+                ts[k] = tsig2[t0 + k]
+            _direct32(tp, ts, bpos, balpha, bsig2, total, grad_from, acc[0:3, t0:t1], acc[3:12, t0:t1],
+                      _CONSTANTS32, 0, blocks)
+        else:
+            bpos = np.empty((3, total))
+            balpha = np.empty((3, total))
+            bsig2 = np.empty(total)
+            w = 0
+            for q in range(i, j):
+                b = pair_b[order[q]]
+                for src in range(slo[b], shi[b]):
+                    for c in range(3):
+                        bpos[c, w] = spos[c, src]
+                        balpha[c, w] = salpha[c, src]
+                    bsig2[w] = ssig2[src]
+                    w += 1
+            _direct(tpos[:, t0:t1], tsig2[t0:t1], bpos, balpha, bsig2, total, grad_from, acc[0:3, t0:t1],
+                    acc[3:12, t0:t1], consts, 0, blocks)
         i = j
 
 
@@ -377,7 +417,7 @@ def _leaf_pairs(pair_a, pair_b, tpos, tsig2, tlo, thi, spos, salpha, ssig2, slo,
 def _fmm_tasks(tasks, tpos, tsig2, tca, tlo, thi, tleft, tright, tcentre, tradius, tcb_min, tcb_max, tcb_mean,
                spos, salpha, ssig2, slo, shi, sleft, sright, scentre, sradius, s_min, s_max, s_mean, mom,
                order, minus1, minus2, fact, inv_fact, m2l_count, m2l_idx, sh_hi, sh_lo, sh_diff, plus1, plus2,
-               theta, trunc, want_grad, consts, loc, acc, blk_lo, blk_hi):
+               theta, trunc, want_grad, single, consts, loc, acc, blk_lo, blk_hi):
     """Tasks tasks[blk_lo:blk_hi]: each a target cell, traversed against the source tree
     (multipole-to-local translations into loc, direct sums into acc), then its local
     expansions passed down to its leaves and evaluated at their targets (into acc).
@@ -428,19 +468,20 @@ def _fmm_tasks(tasks, tpos, tsig2, tca, tlo, thi, tleft, tright, tcentre, tradiu
                                      b_half, b_3half, cf)
                 for j in range(n):
                     dd[j] = cf[j] * fact[j]
-                lt[:, :] = 0.0
-                for k in range(n):
-                    m0 = mom[b, 0, k]
-                    m1 = mom[b, 1, k]
-                    m2 = mom[b, 2, k]
-                    for ln in range(m2l_count[k]):
-                        dv = dd[m2l_idx[k, ln]]
-                        lt[0, ln] += dv * m0
-                        lt[1, ln] += dv * m1
-                        lt[2, ln] += dv * m2
-                for c in range(3):
-                    for ln in range(n):
-                        loc[a, c, ln] += lt[c, ln]
+                # L~_n += sum_k D_{n+k} M~_k over |k| <= p - |n| (m2l_idx[n, k] = index of
+                # n + k: the table is symmetric in its roles), in three scalar sums per n
+                for ln in range(n):
+                    l0 = 0.0
+                    l1 = 0.0
+                    l2 = 0.0
+                    for k in range(m2l_count[ln]):
+                        dv = dd[m2l_idx[ln, k]]
+                        l0 += dv * mom[b, 0, k]
+                        l1 += dv * mom[b, 1, k]
+                        l2 += dv * mom[b, 2, k]
+                    loc[a, 0, ln] += l0
+                    loc[a, 1, ln] += l1
+                    loc[a, 2, ln] += l2
             elif tleft[a] < 0 and sleft[b] < 0:
                 if n_pairs == pair_a.shape[0]:
                     pair_a = _grown(pair_a)
@@ -462,9 +503,9 @@ def _fmm_tasks(tasks, tpos, tsig2, tca, tlo, thi, tleft, tright, tcentre, tradiu
                 top += 2
         # the pairs of leaves that are not separated, summed directly by the production
         # kernel: each target leaf once, over its source leaves' particles gathered in
-        # traversal order (the same arithmetic as the direct sum)
-        _leaf_pairs(pair_a[:n_pairs], pair_b[:n_pairs], tpos, tsig2, tlo, thi, spos, salpha, ssig2, slo, shi,
-                    want_grad, consts, acc)
+        # traversal order (the direct sum's arithmetic, in near_precision)
+        _leaf_pairs(pair_a[:n_pairs], pair_b[:n_pairs], tpos, tsig2, tlo, thi, tcentre, spos, salpha, ssig2, slo,
+                    shi, want_grad, single, consts, acc)
         # down the task's cells: shift each local expansion to the children, evaluate at leaves
         top = 1
         stack_a[0] = root
@@ -543,8 +584,10 @@ def _tasks(lo, hi, left, right) -> np.ndarray:
     return np.array(sorted(out), dtype=np.int64)
 
 
-def check_parameters(order, theta, leaf_size):
+def check_parameters(order, theta, leaf_size, near_precision=DEFAULT_NEAR_PRECISION):
     """Clear errors for the accuracy parameters."""
+    if near_precision not in NEAR_PRECISIONS:
+        raise ValueError(f"tree near_precision must be one of {list(NEAR_PRECISIONS)}, got {near_precision!r}")
     if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 2 <= order <= MAX_ORDER:
         raise ValueError(f"tree order must be a whole number in [2, {MAX_ORDER}] (2 = quadrupole: "
                          f"closed vortex loops have no monopole), got {order!r}")
@@ -556,11 +599,13 @@ def check_parameters(order, theta, leaf_size):
 
 class ParticleTree:
     """The source tree of a set of particles, (3, N) positions and strengths and (N,) cores
-    squared, with every cell's moments; evaluate() sums it at any targets."""
+    squared, with every cell's moments; evaluate() sums it at any targets. near_precision:
+    the arithmetic of the leaves summed directly (the expansions are always float64)."""
 
     def __init__(self, pos, alpha, sig2, *, order: int = DEFAULT_ORDER, theta: float = DEFAULT_THETA,
-                 leaf_size: int = DEFAULT_LEAF_SIZE):
-        check_parameters(order, theta, leaf_size)
+                 leaf_size: int = DEFAULT_LEAF_SIZE, near_precision: str = DEFAULT_NEAR_PRECISION):
+        check_parameters(order, theta, leaf_size, near_precision)
+        self.single = near_precision == "float32"
         pos = np.ascontiguousarray(pos, dtype=np.float64)
         if pos.ndim != 2 or pos.shape[0] != 3 or pos.shape[1] == 0:
             raise ValueError(f"particle positions must have shape (3, N) with N >= 1, got {pos.shape}")
@@ -609,16 +654,18 @@ class ParticleTree:
                    self.right, self.centre, self.radius, self.s_min, self.s_max, self.s_mean, self.moments,
                    tb.order, tb.minus1, tb.minus2, tb.fact, tb.inv_fact, tb.m2l_count, tb.m2l_idx, tb.sh_hi,
                    tb.sh_lo, tb.sh_diff, tb.plus1, tb.plus2, self.theta, self.theta ** (self.order + 1),
-                   bool(want_grad), _CONSTANTS["float64"], loc, acc, block=1, chunks_per_thread=8)
+                   bool(want_grad), self.single, _CONSTANTS["float64"], loc, acc, block=1, chunks_per_thread=8)
         u_out[:, idx] += acc[:3]
         if want_grad:
             g_out[:, idx - grad_from] += acc[3:]
 
 
 def tree_on_targets(tpos, tsig2, spos, salpha, ssig2, grad_from, u_out, g_out, *, order: int = DEFAULT_ORDER,
-                    theta: float = DEFAULT_THETA, leaf_size: int = DEFAULT_LEAF_SIZE):
+                    theta: float = DEFAULT_THETA, leaf_size: int = DEFAULT_LEAF_SIZE,
+                    near_precision: str = DEFAULT_NEAR_PRECISION):
     """particles_on_targets(..., n_vel=N, ...) by the fast multipole method: velocity of the
     sources at every target added to u_out (3, M), gradient at targets grad_from.. added to
     g_out (9, M - grad_from)."""
-    ParticleTree(spos, salpha, ssig2, order=order, theta=theta, leaf_size=leaf_size).evaluate(
+    ParticleTree(spos, salpha, ssig2, order=order, theta=theta, leaf_size=leaf_size,
+                 near_precision=near_precision).evaluate(
         tpos, tsig2, grad_from, u_out, g_out)

@@ -10,7 +10,7 @@ from ..geometry.rotor import SPACINGS
 from ..kernels.particles import PRECISIONS, RELAXATION_SCHEMES
 from ..kernels.segments import CORE_MODELS
 from ..kernels.summation import SUMMATIONS
-from ..kernels.tree import DEFAULT_ORDER, DEFAULT_THETA, MAX_ORDER
+from ..kernels.tree import DEFAULT_NEAR_PRECISION, DEFAULT_ORDER, DEFAULT_THETA, MAX_ORDER, NEAR_PRECISIONS
 from ..wake.convection import INTEGRATORS
 
 COLLECTIVE_LIMIT_DEG = 30.0  # |collective| allowed anywhere in the solver
@@ -134,9 +134,14 @@ class SolverSettings:
         multipole method of kernels/tree.py: Cartesian expansions of the smoothed kernel to
         total order tree_order, cells interacting when their radii add up to at most
         tree_theta times their distance), or 'auto': the tree above a measured crossover
-        (kernels/summation.py), in float64. At order 7 and theta 0.5 the velocity and its
-        gradient are within about 1e-4 relative RMS of the direct sum (tests/kernels/
+        (kernels/summation.py), for float64 particles. At order 7 and theta 0.5 the velocity
+        and its gradient are within about 1e-4 relative RMS of the direct sum (tests/kernels/
         test_tree.py); the error falls about as theta^order.
+    tree_near_precision = 'float32'
+        Arithmetic of the tree's near field (the leaves it sums directly, about 70 % of its
+        time in float64; the expansions stay float64): float32, with positions taken
+        relative to the target leaf's centre first, adds about 1e-6 relative RMS to the
+        tree's 1e-4 error at 2.4x the interactions per second (docs/tree.md).
     blade_symmetry = True
         In axial flight (hover, climb, descent, a ground plane normal to the shaft, a
         vertical gust) the flow of an N-bladed rotor repeats every 1/N turn, so only blade
@@ -182,6 +187,7 @@ class SolverSettings:
     particle_summation: str = "auto"
     tree_order: int = DEFAULT_ORDER
     tree_theta: float = DEFAULT_THETA
+    tree_near_precision: str = DEFAULT_NEAR_PRECISION
     blade_symmetry: bool = True
     max_speed_over_tip: float = 20.0
     profile_drag_cd0: float = 0.0
@@ -225,6 +231,7 @@ class SolverSettings:
         _checks.choice("particle_summation", self.particle_summation, SUMMATIONS)
         _checks.integer("tree_order", self.tree_order, 2, MAX_ORDER)
         _checks.in_range("tree_theta", self.tree_theta, 0.05, 0.95)
+        _checks.choice("tree_near_precision", self.tree_near_precision, NEAR_PRECISIONS)
         _checks.in_range("max_speed_over_tip", self.max_speed_over_tip, 1.0, 1e6)
         _checks.in_range("profile_drag_cd0", self.profile_drag_cd0, 0.0, 0.5)
 

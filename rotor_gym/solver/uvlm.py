@@ -457,7 +457,7 @@ class Simulation:
         s = self.settings
         particle_sum(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out,
                      precision=s.particle_precision, summation=s.particle_summation, order=s.tree_order,
-                     theta=s.tree_theta)
+                     theta=s.tree_theta, near_precision=s.tree_near_precision)
 
     def _particle_velocity(self, src: Sources, targets, out):
         """Add the particles' velocity at targets (M, 3) to out."""

@@ -87,6 +87,28 @@ def test_tree_matches_the_direct_sum_within_1e4_and_converges_with_order():
         assert higher[0] < 0.5 * lower[0] and higher[1] < 0.5 * lower[1]
 
 
+@pytest.mark.parametrize("offset", [0.0, 40.0])
+def test_single_precision_near_field_adds_round_off_only(offset):
+    """The near field in float32 (the default) against the same tree in float64: the two
+    differ by float32 round-off, well below the tree's truncation error (1e-4), also for a
+    cloud far from the origin (the positions are taken relative to each target leaf's
+    centre before they are rounded to float32)."""
+    pos, alpha, sig2 = ring_cloud(6000, seed=11)
+    pos = np.ascontiguousarray(pos + offset)
+    m = pos.shape[1]
+    u, g = np.zeros((3, m)), np.zeros((9, m))
+    particles_on_targets(pos, sig2, pos, alpha, sig2, m, 0, u, g)
+    out = {}
+    for near in ("float32", "float64"):
+        ut, gt = np.zeros_like(u), np.zeros_like(g)
+        tree_on_targets(pos, sig2, pos, alpha, sig2, 0, ut, gt, near_precision=near)
+        out[near] = (ut, gt)
+    (u32, g32), (u64, g64) = out["float32"], out["float64"]
+    assert _rms(u32, u) < 1e-4 and _rms(g32, g) < 1e-4
+    assert _rms(u32, u64) < 3e-6 and _rms(g32, g64) < 3e-6  # 8e-7 measured
+    assert not np.array_equal(u32, u64)  # the float32 path is the one that ran
+
+
 def test_tree_with_images_plain_points_and_a_gradient_subset():
     """The solver's call: particles with their ground images as sources; targets that are
     plain points (each source's own core) followed by particles (mixed cores, gradient)."""
@@ -157,6 +179,10 @@ def test_auto_summation_takes_the_tree_above_the_crossover_only():
         SolverSettings(particle_summation="fmm")
     with pytest.raises(ValueError, match="tree_theta"):
         SolverSettings(tree_theta=1.5)
+    with pytest.raises(ValueError, match="tree_near_precision"):
+        SolverSettings(tree_near_precision="float16")
+    with pytest.raises(ValueError, match="near_precision"):
+        ParticleTree(*ring_cloud(100), near_precision="half")
 
 
 def test_particle_sum_adds_the_gradient_only_sources_directly():

@@ -95,7 +95,10 @@ class _Tables:
     total order, so those of order <= q are a prefix of length count(q)):
     - fact[k] = k! = prod k_i!, inv_fact = 1/k!;
     - m2l_count[k] = count(p - |k|) and m2l_idx[k, n] = index of n + k for n < m2l_count[k];
-    - the shift pairs (hi, lo) with lo <= hi componentwise and the index of hi - lo;
+    - the shift pairs (hi, lo) with lo <= hi componentwise and the index of hi - lo, grouped
+      by hi for the moments' shift up (up_start[hi]..up_start[hi + 1] index up_src = lo and
+      up_diff) and by lo for the local expansions' shift down (down_start, down_src = hi,
+      down_diff), each group in the order of the other index;
     - plus1[j, l] = index of j + e_l (|j| <= p - 1), plus2[j, q] = index of j + e_a + e_b for
       the pairs q = (a, b) = 00 01 02 11 12 22 (|j| <= p - 2)."""
 
@@ -117,7 +120,14 @@ class _Tables:
                 self.m2l_idx[i, j] = index[tuple(ks[j][c] + k[c] for c in range(3))]
         shift = [(i, j, index[tuple(k[c] - q[c] for c in range(3))])
                  for i, k in enumerate(ks) for j, q in enumerate(ks) if all(q[c] <= k[c] for c in range(3))]
-        self.sh_hi, self.sh_lo, self.sh_diff = (np.array([q[c] for q in shift], dtype=np.int64) for c in range(3))
+        hi, lo, diff = (np.array([q[c] for q in shift], dtype=np.int64) for c in range(3))
+        # shift holds the pairs by hi, and for each lo in increasing hi: a stable sort by lo
+        # groups them for the shift down
+        down = np.argsort(lo, kind="stable")
+        self.up_src, self.up_diff = lo, diff
+        self.up_start = np.searchsorted(hi, np.arange(n + 1)).astype(np.int64)
+        self.down_src, self.down_diff = hi[down], diff[down]
+        self.down_start = np.searchsorted(lo[down], np.arange(n + 1)).astype(np.int64)
         self.n_vel = count[p - 1]
         self.n_grad = count[p - 2]
         self.plus1 = np.array([[index[tuple(k[c] + (c == l) for c in range(3))] for l in range(3)]
@@ -290,49 +300,92 @@ def _cells(pos, lo, hi, values):
 
 
 @kernel
-def _shift(x, dst, src, e, to_lower, minus1, inv_fact, sh_hi, sh_lo, sh_diff, mono):
+def _shift(x, dst, src, ex, ey, ez, minus1, inv_fact, other, diff, start, mono):
     """Shift the normalised expansion of cell src to cell dst, by e, over the pairs j <= k:
-    moments up (to_lower False), x[dst, :, k] += e^(k-j)/(k-j)! x[src, :, j] with e the parent's
-    centre minus the child's; local expansions down (to_lower True), x[dst, :, j] +=
-    e^(k-j)/(k-j)! x[src, :, k] with e the child's centre minus the parent's."""
-    _monomials(e[0], e[1], e[2], x.shape[2], minus1, mono)
-    for q in range(sh_hi.shape[0]):
-        c = mono[sh_diff[q]] * inv_fact[sh_diff[q]]
-        hi = sh_hi[q]
-        lo = sh_lo[q]
-        if to_lower:
-            x[dst, 0, lo] += c * x[src, 0, hi]
-            x[dst, 1, lo] += c * x[src, 1, hi]
-            x[dst, 2, lo] += c * x[src, 2, hi]
-        else:
-            x[dst, 0, hi] += c * x[src, 0, lo]
-            x[dst, 1, hi] += c * x[src, 1, lo]
-            x[dst, 2, hi] += c * x[src, 2, lo]
+    moments up, x[dst, :, k] += e^(k-j)/(k-j)! x[src, :, j] with e the parent's centre minus
+    the child's (other, diff, start: the tables' up_*); local expansions down,
+    x[dst, :, j] += e^(k-j)/(k-j)! x[src, :, k] with e the child's centre minus the parent's
+    (the down_* tables). Each coefficient of dst is summed in three scalars over its group."""
+    n = x.shape[2]
+    _monomials(ex, ey, ez, n, minus1, mono)
+    for d in range(n):
+        mono[d] *= inv_fact[d]
+    for r in range(n):
+        s0 = x[dst, 0, r]
+        s1 = x[dst, 1, r]
+        s2 = x[dst, 2, r]
+        for q in range(start[r], start[r + 1]):
+            c = mono[diff[q]]
+            o = other[q]
+            s0 += c * x[src, 0, o]
+            s1 += c * x[src, 1, o]
+            s2 += c * x[src, 2, o]
+        x[dst, 0, r] = s0
+        x[dst, 1, r] = s1
+        x[dst, 2, r] = s2
 
 
 @kernel
-def _moments(pos, alpha, lo, hi, left, right, centre, minus1, inv_fact, sh_hi, sh_lo, sh_diff, n_mom):
-    """Moments over k! of every cell, M[cell, m, k] = sum (centre - x)^k / k! a_m: leaves from
-    their particles, every other cell from its children's, shifted to its centre:
-    (c_P - x)^k / k! = sum_{j <= k} (c_P - c_C)^(k - j) / (k - j)! (c_C - x)^j / j!.
+def _leaf_moments(pos, alpha, lo, hi, leaves, centre, minus1, inv_fact, mom, blk_lo, blk_hi):
+    """The moments over k! of leaves[blk_lo:blk_hi] from their particles, into mom:
+    M[leaf, m, k] = sum (centre - x)^k / k! a_m. The monomials of all of a leaf's particles
+    come first (a row per multi-index, each from the row of k - e_j as in _monomials), then
+    each moment is summed over the particles in their order."""
+    n_mom = mom.shape[2]
+    for li in range(blk_lo, blk_hi):
+        node = leaves[li]
+        a = lo[node]
+        count = hi[node] - a
+        e = np.empty((3, count))
+        for c in range(3):
+            for i in range(count):
+                e[c, i] = centre[node, c] - pos[c, a + i]
+        mono = np.empty((n_mom, count))
+        for i in range(count):
+            mono[0, i] = 1.0
+        for k in range(1, n_mom):
+            for j in range(3):
+                jj = minus1[k, j]
+                if jj >= 0:
+                    for i in range(count):
+                        mono[k, i] = mono[jj, i] * e[j, i]
+                    break
+        for k in range(n_mom):
+            w = inv_fact[k]
+            m0 = 0.0
+            m1 = 0.0
+            m2 = 0.0
+            for i in range(count):
+                wi = mono[k, i] * w
+                m0 += wi * alpha[0, a + i]
+                m1 += wi * alpha[1, a + i]
+                m2 += wi * alpha[2, a + i]
+            mom[node, 0, k] = m0
+            mom[node, 1, k] = m1
+            mom[node, 2, k] = m2
+
+
+@kernel
+def _upward(mom, left, right, centre, minus1, inv_fact, up_src, up_diff, up_start):
+    """Every cell's moments from its children's (the leaves' are in mom), shifted to its
+    centre: (c_P - x)^k / k! = sum_{j <= k} (c_P - c_C)^(k - j) / (k - j)! (c_C - x)^j / j!.
     Children have higher indices than their parent, so a backward sweep sees them first."""
-    n_nodes = lo.shape[0]
-    mom = np.zeros((n_nodes, 3, n_mom))
-    mono = np.zeros(n_mom)
-    for node in range(n_nodes - 1, -1, -1):
-        if left[node] < 0:
-            for i in range(lo[node], hi[node]):
-                _monomials(centre[node, 0] - pos[0, i], centre[node, 1] - pos[1, i], centre[node, 2] - pos[2, i],
-                           n_mom, minus1, mono)
-                for k in range(n_mom):
-                    w = mono[k] * inv_fact[k]
-                    mom[node, 0, k] += w * alpha[0, i]
-                    mom[node, 1, k] += w * alpha[1, i]
-                    mom[node, 2, k] += w * alpha[2, i]
-        else:
+    mono = np.zeros(mom.shape[2])
+    for node in range(left.shape[0] - 1, -1, -1):
+        if left[node] >= 0:
             for child in (left[node], right[node]):
-                _shift(mom, node, child, centre[node] - centre[child], False, minus1, inv_fact, sh_hi, sh_lo, sh_diff,
-                       mono)
+                _shift(mom, node, child, centre[node, 0] - centre[child, 0], centre[node, 1] - centre[child, 1],
+                       centre[node, 2] - centre[child, 2], minus1, inv_fact, up_src, up_diff, up_start, mono)
+
+
+def _moments(pos, alpha, lo, hi, left, right, centre, tables):
+    """Moments over k! of every cell (n_cells, 3, n_mom): the leaves' from their particles
+    (split among the threads: each leaf is its own sum), the others' by the upward sweep."""
+    mom = np.zeros((lo.shape[0], 3, tables.n))
+    leaves = np.flatnonzero(left < 0)
+    run_blocks(_leaf_moments, leaves.size, pos.shape[1] * tables.n, pos, alpha, lo, hi, leaves, centre,
+               tables.minus1, tables.inv_fact, mom, block=1, chunks_per_thread=4)
+    _upward(mom, left, right, centre, tables.minus1, tables.inv_fact, tables.up_src, tables.up_diff, tables.up_start)
     return mom
 
 
@@ -416,8 +469,8 @@ def _leaf_pairs(pair_a, pair_b, tpos, tsig2, tlo, thi, tcentre, spos, salpha, ss
 @kernel
 def _fmm_tasks(tasks, tpos, tsig2, tca, tlo, thi, tleft, tright, tcentre, tradius, tcb_min, tcb_max, tcb_mean,
                spos, salpha, ssig2, slo, shi, sleft, sright, scentre, sradius, s_min, s_max, s_mean, mom,
-               order, minus1, minus2, fact, inv_fact, m2l_count, m2l_idx, sh_hi, sh_lo, sh_diff, plus1, plus2,
-               theta, trunc, want_grad, single, consts, loc, acc, blk_lo, blk_hi):
+               order, minus1, minus2, fact, inv_fact, m2l_count, m2l_idx, down_src, down_diff, down_start, plus1,
+               plus2, theta, trunc, want_grad, single, consts, loc, acc, blk_lo, blk_hi):
     """Tasks tasks[blk_lo:blk_hi]: each a target cell, traversed against the source tree
     (multipole-to-local translations into loc, direct sums into acc), then its local
     expansions passed down to its leaves and evaluated at their targets (into acc).
@@ -514,8 +567,8 @@ def _fmm_tasks(tasks, tpos, tsig2, tca, tlo, thi, tleft, tright, tcentre, tradiu
             a = stack_a[top]
             if tleft[a] >= 0:
                 for child in (tleft[a], tright[a]):
-                    _shift(loc, child, a, tcentre[child] - tcentre[a], True, minus1, inv_fact, sh_hi, sh_lo, sh_diff,
-                           mono)
+                    _shift(loc, child, a, tcentre[child, 0] - tcentre[a, 0], tcentre[child, 1] - tcentre[a, 1],
+                           tcentre[child, 2] - tcentre[a, 2], minus1, inv_fact, down_src, down_diff, down_start, mono)
                     stack_a[top] = child
                     top += 1
                 continue
@@ -617,8 +670,7 @@ class ParticleTree:
         tb = self.tables = _tables(self.order)
         self.centre, self.radius, self.s_min, self.s_max, self.s_mean = _cells(
             self.pos, self.lo, self.hi, self.sig2)
-        self.moments = _moments(self.pos, self.alpha, self.lo, self.hi, self.left, self.right, self.centre,
-                                tb.minus1, tb.inv_fact, tb.sh_hi, tb.sh_lo, tb.sh_diff, tb.n)
+        self.moments = _moments(self.pos, self.alpha, self.lo, self.hi, self.left, self.right, self.centre, tb)
 
     def evaluate(self, tpos, tsig2, grad_from, u_out, g_out):
         """Add the velocity at every target (3, M) to u_out and the gradient at targets
@@ -652,8 +704,8 @@ class ParticleTree:
         run_blocks(_fmm_tasks, tasks.size, work, tasks, pos, ts2, tca, lo, hi, left, right, centre, radius,
                    cb_min, cb_max, cb_mean, self.pos, self.alpha, self.sig2, self.lo, self.hi, self.left,
                    self.right, self.centre, self.radius, self.s_min, self.s_max, self.s_mean, self.moments,
-                   tb.order, tb.minus1, tb.minus2, tb.fact, tb.inv_fact, tb.m2l_count, tb.m2l_idx, tb.sh_hi,
-                   tb.sh_lo, tb.sh_diff, tb.plus1, tb.plus2, self.theta, self.theta ** (self.order + 1),
+                   tb.order, tb.minus1, tb.minus2, tb.fact, tb.inv_fact, tb.m2l_count, tb.m2l_idx, tb.down_src,
+                   tb.down_diff, tb.down_start, tb.plus1, tb.plus2, self.theta, self.theta ** (self.order + 1),
                    bool(want_grad), self.single, _CONSTANTS["float64"], loc, acc, block=1, chunks_per_thread=8)
         u_out[:, idx] += acc[:3]
         if want_grad:

@@ -18,28 +18,14 @@ from __future__ import annotations
 import argparse
 import os
 import statistics
-import subprocess
 import sys
-import tarfile
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from _revisions import unpack
 
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def _unpack_base(rev: str, into: Path) -> str:
-    """Unpack rotor_gym/ at rev as the package `rotor_gym_base` under into; returns its commit."""
-    commit = subprocess.run(["git", "rev-parse", rev], cwd=ROOT, check=True, capture_output=True,
-                            text=True).stdout.strip()
-    archive = into / "base.tar"
-    subprocess.run(["git", "archive", "--format=tar", "-o", str(archive), commit, "rotor_gym"], cwd=ROOT, check=True)
-    with tarfile.open(archive) as tar:
-        tar.extractall(into, filter="data")
-    (into / "rotor_gym").rename(into / "rotor_gym_base")
-    return commit
 
 
 def compare(fidelity: str, base_mod, new_mod, blocks: int, per_block: int, seed: int = 0,
@@ -99,7 +85,7 @@ def main(argv) -> int:
     from rotor_gym.io.files import write_json
 
     with tempfile.TemporaryDirectory() as tmp:
-        base_commit = _unpack_base(args.base_rev, Path(tmp))
+        base_commit = unpack(args.base_rev, Path(tmp), "rotor_gym_base")
         sys.path.insert(0, tmp)
         import rotor_gym_base.envs.landing as base_mod
 

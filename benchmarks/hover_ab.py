@@ -19,23 +19,12 @@ import os
 import statistics
 import subprocess
 import sys
-import tarfile
 import tempfile
 from pathlib import Path
 
+from _revisions import unpack
+
 ROOT = Path(__file__).resolve().parent.parent
-
-
-def _unpack(rev: str, into: Path) -> str:
-    """Unpack rotor_gym/ at rev under into; returns the full commit."""
-    commit = subprocess.run(["git", "rev-parse", rev], cwd=ROOT, check=True, capture_output=True,
-                            text=True).stdout.strip()
-    archive = into / "src.tar"
-    subprocess.run(["git", "archive", "--format=tar", "-o", str(archive), commit, "rotor_gym"], cwd=ROOT, check=True)
-    with tarfile.open(archive) as tar:
-        tar.extractall(into, filter="data")
-    archive.unlink()
-    return commit
 
 
 def _hover(src: Path, revolutions: float, collective: float) -> dict:
@@ -65,7 +54,7 @@ def main(argv=None) -> dict:
         for name, rev in (("base", args.base_rev), ("new", args.new_rev)):
             dirs[name] = Path(tmp) / name
             dirs[name].mkdir()
-            commits[name] = _unpack(rev, dirs[name])
+            commits[name] = unpack(rev, dirs[name])
         for name in dirs:
             _hover(dirs[name], 0.3, args.collective)  # compiles into this copy's cache
         runs = {name: [] for name in dirs}

@@ -22,7 +22,12 @@ workers are 0.., the evaluation callback 10000.., the evaluation 1000..1099, so 
 never sees an evaluation seed). Its objective is rl-zoo3's: the mean return of the last
 evaluation (--eval-episodes episodes, deterministic policy) after --timesteps decisions.
 The first trials (--shipped-trials, default 2) are the shipped hyperparameters, queued: the
-search is measured against them, and their spread is the objective's noise.
+search is measured against them, and their spread is the objective's noise where training is
+not repeatable (PPO's two gave 90.8 and 70.8; SAC's two gave the same bits, so one is enough).
+
+Two processes may work on one study (the journal takes both): give each its own --seed,
+which seeds rl-zoo3's sampler as well as the environments; with the same seed they sample
+the same hyperparameters and repeat each other's trials.
 
 Why a space of its own: rl-zoo3's PPO sampler replaces the whole policy_kwargs (so the
 shipped log_std_init -1, which keeps the first collective jumps small, would be lost), and

@@ -4,7 +4,8 @@
 #   python -m rl_zoo3.train --algo sac --env RotorGroundEffect-v1 --gym-packages rotor_gym \
 #       --conf-file agents/hyperparams/sac.yml
 #
-# Why these values (not tuned on this task; the Optuna search has not been run):
+# Why these values (set before the search; the Optuna search on the bemt twin,
+# agents/results/optuna/sac_bemt, found none of its 17 trials better, so they stay):
 # - the task's side as in ppo.yml: fidelity "default" (the registered preset), 8 solver steps
 #   a decision, gamma 0.99 per decision (a 100-decision, 3.2 s horizon: a landing is 60-170
 #   decisions), observations and rewards normalised by VecNormalize (the replay buffer keeps

@@ -235,10 +235,12 @@ def cmd_climb(args):
 
     sweep = climb_sweep(get_rotor(args.rotor), _numbers("climb-ratios", args.climb_ratios),
                         collective_deg=args.collective, settings=_settings_from_args(args),
-                        revolutions=args.revolutions, progress=not args.no_progress)
+                        revolutions=args.revolutions, average_revolutions=args.average_revolutions,
+                        progress=not args.no_progress)
     if _plot_and_json(args, sweep, plot_climb):
         return 0
-    print(f"{sweep['rotor']}, axial climb at {sweep['collective_deg']:g} deg collective")
+    print(f"{sweep['rotor']}, axial climb at {sweep['collective_deg']:g} deg collective, means of the last "
+          f"{sweep['average_revolutions']:g} of {sweep['revolutions']:g} revolutions")
     print(f"{'Vc/(OR)':>8} {'C_T':>10} {'C_P':>11} {'BEMT C_T':>10} {'BEMT C_P':>11} {'momentum C_T':>12} "
           f"{'lost/BEMT':>9}")
     for r in sweep["climb"]:
@@ -412,6 +414,8 @@ def build_parser() -> argparse.ArgumentParser:
     cl.add_argument("--climb-ratios", default="0,0.02,0.04,0.06,0.08,0.1",
                     help="comma-separated V_c/(Omega R); hover (0) is always run")
     _solver_arguments(cl)
+    cl.add_argument("--average-revolutions", type=float, default=None,
+                    help="the vortex runs' figures are means over this many last revolutions (default: the last one)")
     cl.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     cl.add_argument("--plot", metavar="FILE.png", help="C_T and C_P against climb ratio, every model")
     cl.add_argument("--no-progress", action="store_true")

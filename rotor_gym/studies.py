@@ -130,14 +130,14 @@ def plot_ground_effect(sweep: dict, path) -> None:
 
 
 def climb_sweep(rotor, climb_ratios, *, collective_deg: float = 12.0, settings=None, revolutions: float = 10.0,
-                progress: bool = False) -> dict:
+                average_revolutions: float | None = None, progress: bool = False) -> dict:
     """The rotor at fixed collective in axial climb, at each climb ratio lambda_c =
     V_c / (Omega R) (0 is hover), with the free vortex wake, blade-element momentum theory
     (tip loss) and blade-element theory with uniform momentum inflow, in one call.
 
     Per climb ratio: C_T, C_P and the thrust lost to climb, C_T(hover) - C_T(lambda_c), of
-    each model (the vortex runs' figures are means over their last revolution, flagged
-    `transient` when it had not settled); the ideal power of momentum theory at the vortex
+    each model (the vortex runs' figures are means over their last `average_revolutions`
+    revolutions, the last one by default, flagged `transient` when the last had not settled); the ideal power of momentum theory at the vortex
     run's thrust, C_T (lambda_c + lambda_i), and the ratio of it to the run's C_P (in hover
     the figure of merit). A climb ratio must leave the rotor in its normal working state:
     momentum theory then has thrust, lambda_c < 2 theta_0.75 / 3."""
@@ -155,7 +155,9 @@ def climb_sweep(rotor, climb_ratios, *, collective_deg: float = 12.0, settings=N
     vt = rotor.tip_speed_m_s
     rows = []
     for v in ratios:
-        res = Simulation(rotor, collective_deg, settings, climb_velocity_m_s=v * vt).run(revolutions, progress=progress)
+        res = Simulation(rotor, collective_deg, settings, climb_velocity_m_s=v * vt).run(
+            revolutions, average_revolutions=average_revolutions, progress=progress)
+        averaged = res.average_revolutions
         b = bemt(rotor, collective_deg, climb_velocity_m_s=v * vt)
         ct_m = uniform_inflow_thrust_coefficient(rotor.solidity, theta, climb_inflow=v)
         # momentum theory's induced inflow at the run's thrust: lambda_i (lambda_c + lambda_i) = C_T / 2
@@ -174,7 +176,7 @@ def climb_sweep(rotor, climb_ratios, *, collective_deg: float = 12.0, settings=N
         row["momentum_CT_lost"] = hover["momentum_CT"] - row["momentum_CT"]
         row["CT_lost_over_bemt"] = row["CT_lost"] / row["bemt_CT_lost"] if row["climb_ratio"] > 0 else None
     return {"rotor": rotor.name, "collective_deg": float(collective_deg), "revolutions": float(revolutions),
-            "climb": rows}
+            "average_revolutions": averaged, "climb": rows}
 
 
 def plot_climb(sweep: dict, path) -> None:

@@ -163,6 +163,25 @@ def test_climb_command_json_plot_and_the_trend(capsys, tmp_path):
     assert "climb_inflow" in capsys.readouterr().err
 
 
+def test_climb_sweep_averages_the_window_it_is_asked_for():
+    """With average_revolutions the sweep's C_T is the mean over that many last revolutions of
+    the same run (the converged figure of a long run), and the record says which window."""
+    from rotor_gym.geometry.presets import get_rotor
+    from rotor_gym.solver.settings import SolverSettings
+    from rotor_gym.solver.uvlm import Simulation
+    from rotor_gym.studies import climb_sweep
+
+    rotor = get_rotor("caradonna-tung")
+    s = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0)
+    sweep = climb_sweep(rotor, [0.05], settings=s, revolutions=3.0, average_revolutions=2.0)
+    assert sweep["average_revolutions"] == 2.0
+    sim = Simulation(rotor, 12.0, s, climb_velocity_m_s=0.05 * rotor.tip_speed_m_s)
+    ct = np.asarray(sim.run(3.0).CT_history)
+    assert sweep["climb"][1]["CT"] == pytest.approx(ct[-2 * sim.steps_per_revolution:].mean(), rel=1e-12)
+    with pytest.raises(ValueError, match="average_revolutions"):
+        climb_sweep(rotor, [0.05], settings=s, revolutions=1.0, average_revolutions=2.0)
+
+
 def test_study_core_models_writes_its_tables_and_figure(capsys, tmp_path):
     out = tmp_path / "study"
     args = ["study", "core-models", "--out", str(out), "--collectives", "8", "--cores", "scully,vatistas",

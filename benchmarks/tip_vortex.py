@@ -1,0 +1,91 @@
+"""The tip vortex of the free wake against Landgrebe's generalized hover wake.
+
+    python benchmarks/tip_vortex.py OUT.json [--collective 8] [--revolutions 20] [--average 10]
+
+Runs the Caradonna-Tung rotor at the solver defaults and takes the tip-vortex path
+(`rotor_gym.solver.result.tip_vortex_path`: buffer tip nodes, then the particles shed at
+the tip) after every step of the last revolution; the path's radius and depth below the
+rotor are averaged in bins of wake age (the path repeats every 360/N_b deg of rotation, so
+these snapshots sample it at every phase). Beside them, Landgrebe's tip-vortex path
+(thesis eqs. 2.35-2.45, `rotor_gym.solver.prescribed.LandgrebeWake`; a correlation of
+flow-visualisation measurements on model rotors) at the run's own C_T, the mean of its
+last --average revolutions. The record carries the command, the machine and the source
+revision.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+import numpy as np
+
+from rotor_gym.bench import machine, source_revision
+from rotor_gym.geometry.presets import get_rotor
+from rotor_gym.io.files import write_json
+from rotor_gym.solver.prescribed import LandgrebeWake
+from rotor_gym.solver.result import tip_vortex_path
+from rotor_gym.solver.uvlm import Simulation
+
+AGES_DEG = (30, 90, 180, 270, 360, 540, 720)
+
+
+def main(argv) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("out")
+    p.add_argument("--collective", type=float, default=8.0)
+    p.add_argument("--revolutions", type=float, default=20.0)
+    p.add_argument("--average", type=float, default=10.0, help="revolutions of the C_T mean")
+    p.add_argument("--bin-deg", type=float, default=10.0, help="width of the wake-age bins")
+    args = p.parse_args(argv)
+    rotor = get_rotor("caradonna-tung")
+    sim = Simulation(rotor, args.collective)
+    n_rev = sim.steps_per_revolution
+    t0 = time.perf_counter()
+    res = sim.run(args.revolutions - 1.0, average_revolutions=min(args.average, args.revolutions - 1.0))
+    ct = list(res.CT_history)
+    paths = []
+    for _ in range(n_rev):  # the last revolution, one snapshot a step
+        ct.append(sim.step().CT)
+        paths.append(tip_vortex_path(sim))
+    wall = time.perf_counter() - t0
+    k = int(round(args.average * n_rev))
+    CT = float(np.mean(ct[-k:]))
+    age = np.concatenate([q["wake_age_deg"] for q in paths])
+    r = np.concatenate([q["r_over_R"] for q in paths])
+    z = np.concatenate([q["z_over_R"] for q in paths])
+    edges = np.arange(-0.5 * args.bin_deg, age.max() + args.bin_deg, args.bin_deg)  # bins centred on k * bin
+    which = np.digitize(age, edges) - 1
+    bins = []
+    for b in range(len(edges) - 1):
+        sel = which == b
+        if np.any(sel):
+            bins.append({"age_deg": float(np.mean(age[sel])), "r_over_R": float(np.mean(r[sel])),
+                         "z_over_R": float(np.mean(z[sel])), "n": int(sel.sum())})
+    wake = LandgrebeWake(CT, rotor.solidity, float(rotor.twist_deg), sim.nb)
+    table = []
+    for a in AGES_DEG:
+        near = [b for b in bins if abs(b["age_deg"] - a) <= 0.5 * args.bin_deg]
+        if not near:
+            continue
+        b = near[0]
+        r_l, z_l = wake.tip(np.array([math.radians(b["age_deg"])]))
+        table.append({"age_deg": b["age_deg"], "r_over_R": b["r_over_R"], "z_over_R": b["z_over_R"],
+                      "landgrebe_r_over_R": float(r_l[0]), "landgrebe_z_over_R": float(-z_l[0])})
+    record = {"command": "python benchmarks/tip_vortex.py " + " ".join(argv), "machine": machine(),
+              **source_revision(), "collective_deg": args.collective, "revolutions": args.revolutions,
+              "average_revolutions": args.average, "CT": CT, "landgrebe": wake.as_dict(), "wall_time_s": wall,
+              "n_particles": sim.n_particles, "at_ages": table, "binned_path": bins}
+    write_json(args.out, record)
+    print(f"C_T {CT:.6f} (mean of the last {args.average:g} revolutions), {wall:.0f} s")
+    print(f"{'age deg':>8} {'r/R':>7} {'Landgrebe':>9} {'z/R':>7} {'Landgrebe':>9}")
+    for row in table:
+        print(f"{row['age_deg']:8.0f} {row['r_over_R']:7.3f} {row['landgrebe_r_over_R']:9.3f} "
+              f"{row['z_over_R']:7.3f} {row['landgrebe_z_over_R']:9.3f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,8 +1,10 @@
 """The tip vortex of the free wake against Landgrebe's generalized hover wake.
 
-    python benchmarks/tip_vortex.py OUT.json [--collective 8] [--revolutions 20] [--average 10]
+    python benchmarks/tip_vortex.py OUT.json [--collective 8] [--revolutions 20] [--average 10] \
+        [--change NAME=VALUE[,NAME=VALUE...]]
 
-Runs the Caradonna-Tung rotor at the solver defaults and takes the tip-vortex path
+Runs the Caradonna-Tung rotor at the solver defaults (or with --change, SolverSettings fields
+as in benchmarks/sensitivity.py) and takes the tip-vortex path
 (`rotor_gym.solver.result.tip_vortex_path`: buffer tip nodes, then the particles shed at
 the tip) after every step of the last revolution; the path's radius and depth below the
 rotor are averaged in bins of wake age (the path repeats every 360/N_b deg of rotation, so
@@ -27,7 +29,9 @@ from rotor_gym.geometry.presets import get_rotor
 from rotor_gym.io.files import write_json
 from rotor_gym.solver.prescribed import LandgrebeWake
 from rotor_gym.solver.result import tip_vortex_path
+from rotor_gym.solver.settings import SolverSettings
 from rotor_gym.solver.uvlm import Simulation
+from sensitivity import _change  # benchmarks/sensitivity.py, beside this script
 
 AGES_DEG = (30, 90, 180, 270, 360, 540, 720)
 
@@ -39,9 +43,11 @@ def main(argv) -> int:
     p.add_argument("--revolutions", type=float, default=20.0)
     p.add_argument("--average", type=float, default=10.0, help="revolutions of the C_T mean")
     p.add_argument("--bin-deg", type=float, default=10.0, help="width of the wake-age bins")
+    p.add_argument("--change", default="defaults", help="NAME=VALUE[,NAME=VALUE...] SolverSettings changes")
     args = p.parse_args(argv)
+    change = _change(args.change)
     rotor = get_rotor("caradonna-tung")
-    sim = Simulation(rotor, args.collective)
+    sim = Simulation(rotor, args.collective, SolverSettings(**change))
     n_rev = sim.steps_per_revolution
     t0 = time.perf_counter()
     res = sim.run(args.revolutions - 1.0, average_revolutions=min(args.average, args.revolutions - 1.0))
@@ -75,7 +81,7 @@ def main(argv) -> int:
         table.append({"age_deg": b["age_deg"], "r_over_R": b["r_over_R"], "z_over_R": b["z_over_R"],
                       "landgrebe_r_over_R": float(r_l[0]), "landgrebe_z_over_R": float(-z_l[0])})
     record = {"command": "python benchmarks/tip_vortex.py " + " ".join(argv), "machine": machine(),
-              **source_revision(), "collective_deg": args.collective, "revolutions": args.revolutions,
+              **source_revision(), "change": change, "collective_deg": args.collective, "revolutions": args.revolutions,
               "average_revolutions": args.average, "CT": CT, "landgrebe": wake.as_dict(), "wall_time_s": wall,
               "n_particles": sim.n_particles, "at_ages": table, "binned_path": bins}
     write_json(args.out, record)

@@ -137,9 +137,10 @@ def climb_sweep(rotor, climb_ratios, *, collective_deg: float = 12.0, settings=N
 
     Per climb ratio: C_T, C_P and the thrust lost to climb, C_T(hover) - C_T(lambda_c), of
     each model (the vortex runs' figures are means over their last `average_revolutions`
-    revolutions, the last one by default, flagged `transient` when the last had not settled); the ideal power of momentum theory at the vortex
-    run's thrust, C_T (lambda_c + lambda_i), and the ratio of it to the run's C_P (in hover
-    the figure of merit). A climb ratio must leave the rotor in its normal working state:
+    revolutions, the last one by default, flagged `transient` when the last had not
+    settled); the ideal power of momentum theory at the vortex run's thrust,
+    C_T (lambda_c + lambda_i), and the ratio of it to the run's C_P (in hover the figure of
+    merit). A climb ratio must leave the rotor in its normal working state:
     momentum theory then has thrust, lambda_c < 2 theta_0.75 / 3."""
     ratios = [float(v) for v in climb_ratios]
     if not ratios:

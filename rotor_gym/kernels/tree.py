@@ -329,34 +329,24 @@ def _shift(x, dst, src, ex, ey, ez, minus1, inv_fact, other, diff, start, mono):
 def _leaf_moments(pos, alpha, lo, hi, leaves, centre, minus1, inv_fact, mom, blk_lo, blk_hi):
     """The moments over k! of leaves[blk_lo:blk_hi] from their particles, into mom:
     M[leaf, m, k] = sum (centre - x)^k / k! a_m. The monomials of all of a leaf's particles
-    come first (a row per multi-index, each from the row of k - e_j as in _monomials), then
-    each moment is summed over the particles in their order."""
+    come first (_monomials, a row per particle), then each moment is summed over the
+    particles in their order."""
     n_mom = mom.shape[2]
     for li in range(blk_lo, blk_hi):
         node = leaves[li]
         a = lo[node]
         count = hi[node] - a
-        e = np.empty((3, count))
-        for c in range(3):
-            for i in range(count):
-                e[c, i] = centre[node, c] - pos[c, a + i]
-        mono = np.empty((n_mom, count))
+        mono = np.empty((count, n_mom))
         for i in range(count):
-            mono[0, i] = 1.0
-        for k in range(1, n_mom):
-            for j in range(3):
-                jj = minus1[k, j]
-                if jj >= 0:
-                    for i in range(count):
-                        mono[k, i] = mono[jj, i] * e[j, i]
-                    break
+            _monomials(centre[node, 0] - pos[0, a + i], centre[node, 1] - pos[1, a + i],
+                       centre[node, 2] - pos[2, a + i], n_mom, minus1, mono[i])
         for k in range(n_mom):
             w = inv_fact[k]
             m0 = 0.0
             m1 = 0.0
             m2 = 0.0
             for i in range(count):
-                wi = mono[k, i] * w
+                wi = mono[i, k] * w
                 m0 += wi * alpha[0, a + i]
                 m1 += wi * alpha[1, a + i]
                 m2 += wi * alpha[2, a + i]
@@ -397,6 +387,23 @@ def _grown(a):
 
 
 @kernel
+def _gather(pair_b, order, i, j, spos, salpha, ssig2, slo, shi, c0, c1, c2, bpos, balpha, bsig2):
+    """The particles of the source leaves pair_b[order[i:j]], in that order, into bpos (their
+    positions less (c0, c1, c2), rounded to bpos's dtype), balpha and bsig2."""
+    w = 0
+    for q in range(i, j):
+        b = pair_b[order[q]]
+        for src in range(slo[b], shi[b]):
+            bpos[0, w] = spos[0, src] - c0
+            bpos[1, w] = spos[1, src] - c1
+            bpos[2, w] = spos[2, src] - c2
+            for c in range(3):
+                balpha[c, w] = salpha[c, src]
+            bsig2[w] = ssig2[src]
+            w += 1
+
+
+@kernel
 def _leaf_pairs(pair_a, pair_b, tpos, tsig2, tlo, thi, tcentre, spos, salpha, ssig2, slo, shi, want_grad, single,
                 consts, acc):
     """Direct sums of the leaf pairs (target leaf pair_a[i], source leaf pair_b[i]), grouped
@@ -428,17 +435,7 @@ def _leaf_pairs(pair_a, pair_b, tpos, tsig2, tlo, thi, tcentre, spos, salpha, ss
             bpos = np.empty((3, total), np.float32)
             balpha = np.empty((3, total), np.float32)
             bsig2 = np.empty(total, np.float32)
-            w = 0
-            for q in range(i, j):
-                b = pair_b[order[q]]
-                for src in range(slo[b], shi[b]):
-                    bpos[0, w] = spos[0, src] - c0
-                    bpos[1, w] = spos[1, src] - c1
-                    bpos[2, w] = spos[2, src] - c2
-                    for c in range(3):
-                        balpha[c, w] = salpha[c, src]
-                    bsig2[w] = ssig2[src]
-                    w += 1
+            _gather(pair_b, order, i, j, spos, salpha, ssig2, slo, shi, c0, c1, c2, bpos, balpha, bsig2)
             tp = np.empty((3, nt), np.float32)
             ts = np.empty(nt, np.float32)
             for k in range(nt):
@@ -452,15 +449,7 @@ def _leaf_pairs(pair_a, pair_b, tpos, tsig2, tlo, thi, tcentre, spos, salpha, ss
             bpos = np.empty((3, total))
             balpha = np.empty((3, total))
             bsig2 = np.empty(total)
-            w = 0
-            for q in range(i, j):
-                b = pair_b[order[q]]
-                for src in range(slo[b], shi[b]):
-                    for c in range(3):
-                        bpos[c, w] = spos[c, src]
-                        balpha[c, w] = salpha[c, src]
-                    bsig2[w] = ssig2[src]
-                    w += 1
+            _gather(pair_b, order, i, j, spos, salpha, ssig2, slo, shi, 0.0, 0.0, 0.0, bpos, balpha, bsig2)
             _direct(tpos[:, t0:t1], tsig2[t0:t1], bpos, balpha, bsig2, total, grad_from, acc[0:3, t0:t1],
                     acc[3:12, t0:t1], consts, 0, blocks)
         i = j

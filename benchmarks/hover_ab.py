@@ -22,9 +22,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from _revisions import unpack
-
-ROOT = Path(__file__).resolve().parent.parent
+from _revisions import ROOT, unpack
 
 
 def _hover(src: Path, revolutions: float, collective: float) -> dict:
@@ -48,6 +46,7 @@ def main(argv=None) -> dict:
         ap.error(f"--rounds must be at least 1, got {args.rounds}")
     sys.path.insert(0, str(ROOT))
     from rotor_gym.bench import machine
+    from rotor_gym.io.files import write_json
 
     with tempfile.TemporaryDirectory() as tmp:
         dirs, commits = {}, {}
@@ -71,9 +70,7 @@ def main(argv=None) -> dict:
               "median_wall_time_s": {k: statistics.median(x["wall_time_s"] for x in v) for k, v in runs.items()},
               "median_ratio_base_over_new": statistics.median(
                   b["wall_time_s"] / n["wall_time_s"] for b, n in zip(runs["base"], runs["new"]))}
-    tmp_out = Path(args.out).with_suffix(".json.part")
-    tmp_out.write_text(json.dumps(report, indent=1))
-    tmp_out.replace(args.out)  # never a half-written record
+    write_json(args.out, report)  # atomic: never a half-written record
     return report
 
 

@@ -43,6 +43,11 @@ from .settings import SolverSettings
 from .uvlm import Simulation
 
 TIP_CONTRACTION = 0.78
+# How the trailers inboard of the tip follow the wake: Landgrebe's inboard sheet, or the tip
+# vortex's own descent and contraction scaled by each one's release radius (a rigid sheet:
+# the wake's geometry then does not depend on where the trailers leave the blade, so refining
+# the blade's strips refines only the lattice and the quadrature of one fixed wake)
+SHEETS = ("landgrebe", "tip")
 
 
 @dataclass(frozen=True)
@@ -114,13 +119,15 @@ class PrescribedWakeResult:
     wake_revolutions: float
     wake: dict
     spanwise: dict = field(default_factory=dict)
+    sheet: str = "landgrebe"
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
-def _wake_nodes(sim: Simulation, geo, wake: LandgrebeWake, psi: np.ndarray) -> np.ndarray:
-    """(nb, n_age, nsw + 1, 3) nodes of every blade's wake grid: row 0 the trailing edge."""
+def _wake_nodes(sim: Simulation, geo, wake: LandgrebeWake, psi: np.ndarray, sheet: str = "landgrebe") -> np.ndarray:
+    """(nb, n_age, nsw + 1, 3) nodes of every blade's wake grid: row 0 the trailing edge;
+    the inboard trailers on Landgrebe's sheet or, with sheet="tip", on the tip vortex's law."""
     te = geo["ring_nodes"][:, -1]  # (nb, nsw+1, 3)
     hub = sim.hub
     rel = te - hub
@@ -129,9 +136,9 @@ def _wake_nodes(sim: Simulation, geo, wake: LandgrebeWake, psi: np.ndarray) -> n
     nodes = np.empty((sim.nb, psi.size) + te.shape[1:])
     n_nodes = te.shape[1]
     for j in range(n_nodes):
-        if j == n_nodes - 1:
+        if j == n_nodes - 1 or sheet == "tip":
             r, z = wake.tip(psi)
-            r = r * r0[0, j]  # starts at the tip node exactly
+            r = r * r0[0, j]  # starts at its trailing-edge node exactly
         else:
             r, z = wake.sheet(psi, r0[0, j])
         for b in range(sim.nb):
@@ -161,7 +168,8 @@ def _velocity(sim: Simulation, points: np.ndarray, segs) -> np.ndarray:
 
 def prescribed_wake_hover(rotor, collective_deg: float = 8.0, settings: SolverSettings | None = None, *,
                           wake_revolutions: float = 20.0, max_iterations: int = 10,
-                          tolerance: float = 1e-3, ct_start: float | None = None) -> PrescribedWakeResult:
+                          tolerance: float = 1e-3, ct_start: float | None = None,
+                          sheet: str = "landgrebe") -> PrescribedWakeResult:
     """Hover loads of `rotor` at `collective_deg` with Landgrebe's prescribed wake, converged
     on C_T by the thesis's loop: the first geometry from the BEMT thrust (or ct_start), every
     next one from the last C_T, until C_T changes by less than `tolerance` (relative).
@@ -169,7 +177,10 @@ def prescribed_wake_hover(rotor, collective_deg: float = 8.0, settings: SolverSe
     settings: the blade lattice and filament core (the solver's SolverSettings; its wake
     settings do not apply); wake_revolutions: the length of the prescribed wake, sampled
     every settings.dpsi_deg of wake age; ct_start: the C_T of the first geometry (default:
-    blade-element momentum theory's)."""
+    blade-element momentum theory's); sheet: "landgrebe" (the inboard sheet of the module's
+    docstring) or "tip" (every trailer on the tip vortex's descent and contraction, scaled by
+    its release radius: a rigid wake whose shape does not depend on the blade's strips).
+    With max_iterations=1 the geometry is that of ct_start: one fixed wake."""
     if not collective_deg > 0.0:
         raise ValueError(f"collective_deg={collective_deg!r} must be > 0: the prescribed hover wake needs a "
                          "thrusting rotor")
@@ -177,6 +188,7 @@ def prescribed_wake_hover(rotor, collective_deg: float = 8.0, settings: SolverSe
     _checks.in_range("wake_revolutions", wake_revolutions, 1.0, 200.0)
     _checks.integer("max_iterations", max_iterations, 1, 100)
     _checks.in_range("tolerance", tolerance, 1e-12, 0.5)
+    _checks.choice("sheet", sheet, SHEETS)
     sim = Simulation(rotor, collective_deg, settings.with_(blade_symmetry=False, free_wake=False))
     geo = sim.blade_geometry(azimuth_rad=0.0)
     nb, nc, ns = sim.nb, sim.nc, sim.ns
@@ -190,7 +202,7 @@ def prescribed_wake_hover(rotor, collective_deg: float = 8.0, settings: SolverSe
     psi = np.arange(n_age + 1) * math.radians(settings.dpsi_deg)
 
     def solve(wake):
-        nodes = _wake_nodes(sim, geo, wake, psi)
+        nodes = _wake_nodes(sim, geo, wake, psi, sheet)
         a = a_bound.copy()
         # a unit circulation in a trailing-edge ring also runs along its strip's wake
         for b in range(nb):
@@ -227,4 +239,5 @@ def prescribed_wake_hover(rotor, collective_deg: float = 8.0, settings: SolverSe
         FM=figure_of_merit(loads.CT, loads.CP), converged=converged, iterations=len(history) - 1,
         CT_iterations=history, wake_revolutions=float(wake_revolutions), wake=wake.as_dict(),
         spanwise={"r_over_R": (loads.strip_r_m / sim.R).tolist(), "cl": loads.strip_cl.tolist(),
-                  "gamma": loads.strip_gamma.tolist()})
+                  "gamma": loads.strip_gamma.tolist()},
+        sheet=sheet)

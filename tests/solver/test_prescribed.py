@@ -56,6 +56,35 @@ def test_thrust_is_converged_in_wake_length_and_step():
     assert prescribed_wake_hover(CT, 8.0, SolverSettings(dpsi_deg=5.0)).CT == pytest.approx(base, rel=5e-3)
 
 
+def test_the_blade_lattice_converges_in_its_strips_under_one_fixed_wake():
+    """A rigid wake (every trailer on the tip vortex's law, one geometry: no iteration) does
+    not change shape with the strips, so refining them refines only the lattice and its
+    wake's quadrature: C_T converges, each doubling changing it less than the one before."""
+    ct = [prescribed_wake_hover(CT, 8.0, SolverSettings(n_spanwise=n), wake_revolutions=10.0, max_iterations=1,
+                                ct_start=0.005, sheet="tip").CT for n in (12, 24, 48)]
+    assert abs(ct[2] - ct[1]) < abs(ct[1] - ct[0])
+    assert abs(ct[2] / ct[1] - 1.0) < 0.01
+
+
+def test_the_rigid_sheet_follows_the_tip_vortex():
+    from rotor_gym.solver.prescribed import _wake_nodes
+    from rotor_gym.solver.uvlm import Simulation
+
+    sim = Simulation(CT, 8.0, SolverSettings(n_spanwise=6, blade_symmetry=False, free_wake=False))
+    geo = sim.blade_geometry(azimuth_rad=0.0)
+    wake = LandgrebeWake(0.005, CT.solidity, CT.twist_deg, sim.nb)
+    psi = np.linspace(0.0, 4.0 * math.pi, 9)
+    nodes = _wake_nodes(sim, geo, wake, psi, "tip")
+    te = geo["ring_nodes"][0, -1]
+    r_tip, z_tip = wake.tip(psi)
+    r0 = np.hypot(te[:, 0], te[:, 1])
+    for j in range(te.shape[0]):
+        assert np.allclose(np.hypot(nodes[0, :, j, 0], nodes[0, :, j, 1]), r0[j] * r_tip, rtol=1e-12)
+        assert np.allclose(nodes[0, :, j, 2] - te[j, 2], sim.R * z_tip, atol=1e-12)
+    with pytest.raises(ValueError, match="sheet"):
+        prescribed_wake_hover(CT, 8.0, sheet="rigid")
+
+
 def test_thrust_rises_with_collective_and_bad_input_is_named():
     cts = [prescribed_wake_hover(CT, c).CT for c in (5.0, 8.0, 12.0)]
     assert cts[0] < cts[1] < cts[2]

@@ -99,6 +99,68 @@ def tip_vortex_path(sim, blade: int = 0) -> dict:
     }
 
 
+def _outboard_trailers(gamma_row: np.ndarray, first_node: int):
+    """Trailed circulation of the nodes of one row of rings (gamma_row (n,), zero outside),
+    node j carrying gamma[j-1] - gamma[j]; of the nodes from first_node outward."""
+    g = np.concatenate([[0.0], gamma_row, [0.0]])
+    return (g[:-1] - g[1:])[first_node:]
+
+
+def tip_vortex_centroid_path(sim, blade: int = 0) -> dict:
+    """Path of the rolled-up tip vortex of one blade: at each wake age the centroid of the
+    vorticity trailed outboard of the peak of the bound circulation, the part of the wake that
+    rolls up into the tip vortex (Betz), rather than the path of the outermost strip's
+    trailer, which at fine strips winds round that centroid as the sheet's edge rolls up.
+
+    The trailing edge and every buffer row: their trailing nodes outboard of the peak strip,
+    weighted by the magnitude of each node's trailed circulation; then the particles of the
+    strips outboard of the peak shed from each row (the same birth step), weighted by the
+    magnitude of their strengths. Wake age in degrees; r/R from the shaft; z/R positive below
+    the rotor plane; `circulation`, the trailed circulation outboard of the peak at the
+    trailing edge and in each buffer row (m^2/s: it is the peak circulation of that row where
+    the loading falls monotonically to the tip) and None where the row is particles."""
+    _checks.integer("blade", blade, 0, sim.nb - 1)
+    blade = blade % sim.nw
+    R = sim.R
+    dpsi = math.degrees(sim.omega * sim.dt)
+    n_hub = sim.n_hub
+    te_gamma = sim.gamma[blade, -1]
+    k_peak = int(np.argmax(np.abs(te_gamma)))
+    first = n_hub + k_peak + 1  # the node at the peak strip's outboard edge
+    rows = [(sim.blade_geometry()["ring_nodes"][blade, -1], np.concatenate([np.zeros(n_hub), te_gamma]))]
+    rows += [(sim.wake_nodes[blade, m], sim.wake_gamma[blade, m]) for m in range(sim.wake_nodes.shape[1])]
+    ages, pts, circ = [], [], []
+    for m, (nodes, gamma_row) in enumerate(rows):
+        trailed = _outboard_trailers(gamma_row, first)
+        w = np.abs(trailed)
+        if not w.sum() > 0.0:
+            continue
+        ages.append(m * dpsi)
+        pts.append(w @ nodes[first:] / w.sum())
+        circ.append(float(np.sum(trailed)))
+    sel = (sim.p_blade == blade) & (sim.p_span > k_peak)
+    if np.any(sel):
+        birth = sim.p_birth[sel]
+        w = np.linalg.norm(sim.p_alpha[:, sel], axis=0)
+        pos = sim.p_pos[:, sel].T
+        row = np.floor(birth - 1e-9)  # a row's particles: birth = its shedding step + 1 - fraction
+        for key in np.unique(row)[::-1]:  # youngest row first
+            g = row == key
+            if not w[g].sum() > 0.0:
+                continue
+            ages.append(float((sim.step_index - np.average(birth[g], weights=w[g])) * dpsi))
+            pts.append(w[g] @ pos[g] / w[g].sum())
+            circ.append(None)
+    pts = np.asarray(pts).reshape(-1, 3)
+    return {
+        "wake_age_deg": [float(a) for a in ages],
+        "r_over_R": [float(v) for v in np.hypot(pts[:, 0], pts[:, 1]) / R],
+        "z_over_R": [float(v) for v in (sim.hub_z - pts[:, 2]) / R],
+        "circulation": circ,
+        "peak_strip": k_peak,
+    }
+
+
 def startup_collective(target_deg: float, step: int, ramp_steps: int) -> float:
     """Collective during the start-up ramp: a cosine rise from 0 to the target.
 

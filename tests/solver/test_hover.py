@@ -57,3 +57,24 @@ def test_thrust_falls_as_climb_rate_rises_at_fixed_collective():
 def test_thrust_rises_with_collective():
     cts = [Simulation(ROTOR, c, CHEAP).run(3.0).CT for c in (4.0, 8.0, 12.0)]
     assert cts[0] < cts[1] < cts[2]
+
+
+def test_the_rolled_up_tip_vortex_carries_the_peak_circulation_and_contracts_as_it_descends(hover):
+    """The centroid path of the vorticity trailed outboard of the bound circulation's peak:
+    its circulation at the trailing edge is the peak's (Betz: the tip vortex collects the
+    trailers from the peak outward, which sum to it), it leaves between the peak strip's
+    outboard edge and the tip, and over the first blade passage it moves down and in."""
+    from rotor_gym.solver.result import tip_vortex_centroid_path
+
+    sim, _ = hover
+    c = tip_vortex_centroid_path(sim)
+    te = sim.gamma[0, -1]
+    k = int(np.argmax(np.abs(te)))
+    assert c["peak_strip"] == k and np.all(np.diff(np.abs(te[k:])) < 0.0)  # falls monotonically to the tip
+    assert c["circulation"][0] == pytest.approx(te[k], rel=1e-12)
+    edge = sim.blade_geometry()["ring_nodes"][0, -1, sim.n_hub + k + 1]
+    age, r, z = (np.asarray(c[key]) for key in ("wake_age_deg", "r_over_R", "z_over_R"))
+    assert age[0] == 0.0 and np.hypot(edge[0], edge[1]) / sim.R < r[0] < 1.0
+    early, passage = (age > 60) & (age < 120), (age > 150) & (age < 200)
+    assert 0.0 < z[early].mean() < z[passage].mean()
+    assert r[passage].mean() < r[early].mean() < r[0]

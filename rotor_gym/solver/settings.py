@@ -44,9 +44,11 @@ class SolverSettings:
         Bhagwat & Leishman; physics.md sec. 2): r_c = sqrt(r_c0^2 + 4 alpha delta nu zeta/Omega),
         alpha = 1.25643, delta = 1 + a1 |Gamma|/nu with each filament's circulation, nu of
         sea-level air. None for the core: the bound filaments' regularisation core
-        (ring_core_fraction), so the core is continuous at the trailing edge: a core of a
-        few per cent of the chord there would reach the collocation points of the last
-        chordwise panel (a fixed wing's lift slope fell by 24 % with 0.05 c). core_growth
+        (ring_core_fraction). Whatever the wake's core, the wake's spanwise filament at the
+        trailing edge keeps the bound core: it lies on the bound trailing-edge filament and
+        cancels it where the circulation does not change, at the last panel's collocation
+        points too (with its own core of 0.05-0.1 c, a steady wing's lift slope fell by
+        2-57 %; tests/solver/test_fixed_wing.py). core_growth
         None: on in the panel wake, off in the vorton wake; True in the vorton wake grows
         the buffer's filaments and the particles' cores: a particle's core is its spacing
         core sigma grown by the same law, sigma^2 + 4 alpha delta nu t, t its age, with the

@@ -35,11 +35,12 @@ def test_the_panel_wake_keeps_rings_up_to_its_age_and_no_particles():
     unfaded.restore(sim.snapshot())
     segs0 = unfaded._wake_segments(unfaded.state, unfaded.blade_geometry()["ring_nodes"][:1, -1])
     assert np.all(np.isfinite(segs[2])) and np.sum(np.abs(segs[2])) < np.sum(np.abs(segs0[2]))
-    # the cores grow with age: the trailing edge's spanwise segments keep the initial core,
-    # the oldest row's are grown by Squire's law with the segment's own circulation
+    # the cores grow with age: the trailing edge's spanwise segments keep the bound core (here
+    # also the initial wake core), the oldest row's are grown by Squire's law with the
+    # segment's own circulation
     rc, g = segs[3], segs[2]
     nsw = sim.nsw
-    assert np.all(rc[:nsw] == sim.wake_core_m)
+    assert np.all(rc[:nsw] == sim.ring_core_m) and sim.ring_core_m == sim.wake_core_m
     oldest = slice(n_rev * nsw, (n_rev + 1) * nsw)  # spanwise segments of the last node row
     expected = grown_core(sim.wake_core_m, n_rev * sim.dt, g[oldest], sim.settings.core_growth_a1)
     np.testing.assert_allclose(rc[oldest], expected, rtol=1e-14)

@@ -30,6 +30,7 @@ def test_hover_json_is_one_object_with_the_documented_fields(capsys, tmp_path):
     assert len(d["CT_history"]) == 12
     assert set(d["spanwise"]) >= {"r_over_R", "cl", "gamma"}
     assert set(d["tip_vortex"]) == {"wake_age_deg", "r_over_R", "z_over_R"}
+    assert set(d["tip_vortex_centroid"]) == {"wake_age_deg", "r_over_R", "z_over_R", "circulation", "peak_strip"}
     blades = meshio.read(tmp_path / "blades.vtu")
     particles = meshio.read(tmp_path / "particles.vtu")
     assert blades.cells[0].type == "quad"

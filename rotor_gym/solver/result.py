@@ -48,6 +48,9 @@ class SimulationResult:
     average_revolutions: float = 1.0
     # why the figures are a point in the start-up transient, not results (None: settled)
     transient: str | None = None
+    # the rolled-up tip vortex's path (tip_vortex_centroid_path) beside tip_vortex, the
+    # outermost strip's
+    tip_vortex_centroid: dict = field(default_factory=dict)
 
     @property
     def settled(self) -> bool:
@@ -292,4 +295,5 @@ def run_simulation(sim, revolutions: float, *, ramp_revolutions: float = 1.0, pr
         settings=asdict(sim.settings),
         average_revolutions=n_avg / n_rev,
         transient=transient_reason(ct, n_rev, ramp_steps),
+        tip_vortex_centroid=tip_vortex_centroid_path(sim),
     )

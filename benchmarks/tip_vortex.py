@@ -31,6 +31,7 @@ from rotor_gym.io.files import write_json
 from rotor_gym.solver.prescribed import LandgrebeWake
 from rotor_gym.solver.result import tip_vortex_centroid_path, tip_vortex_path
 from rotor_gym.solver.settings import SolverSettings
+from rotor_gym.studies import revolution_means
 from rotor_gym.solver.uvlm import Simulation
 from sensitivity import _change  # benchmarks/sensitivity.py, beside this script
 
@@ -116,7 +117,8 @@ def main(argv) -> int:
     centroid_table = _at_ages(centroid_bins, args.bin_deg, wake)
     record = {"command": "python benchmarks/tip_vortex.py " + " ".join(argv), "machine": machine(),
               **source_revision(), "change": change, "collective_deg": args.collective, "revolutions": args.revolutions,
-              "average_revolutions": args.average, "CT": CT, "landgrebe": wake.as_dict(), "wall_time_s": wall,
+              "average_revolutions": args.average, "CT": CT, "CT_revolutions": revolution_means(ct, n_rev),
+              "landgrebe": wake.as_dict(), "wall_time_s": wall,
               "n_particles": sim.n_particles, "at_ages": table, "binned_path": bins,
               "centroid_at_ages": centroid_table, "binned_centroid": centroid_bins}
     write_json(args.out, record)

@@ -370,7 +370,7 @@ class Simulation:
     def _wake_segments(self, st: SolverState, te_nodes):
         """Segments of the buffer rings (with the row touching the trailing edge) and closing
         filaments: (x1, x2, circulation, core radius)."""
-        xs1, xs2, gs, at_te = [], [], [], []
+        xs1, xs2, gs = [], [], []
         nrows = st.wake_gamma.shape[1]
         if nrows == 0:
             return None
@@ -397,15 +397,11 @@ class Simulation:
             xs1.append(x1)
             xs2.append(x2)
             gs.append(g)
-            te = np.zeros(g.shape[0], dtype=bool)
-            te[:self.nsw] = True  # the spanwise segments of the trailing-edge row come first
-            at_te.append(te)
             if st.has_converted:
                 last = st.wake_nodes[b, -1]
                 xs1.append(last[:-1])
                 xs2.append(last[1:])
                 gs.append(st.closing_gamma[b])
-                at_te.append(np.zeros(self.nsw, dtype=bool))
         g = np.concatenate(gs * self._copies)
         if self.core_growth_a1 is None:
             rc = np.full(g.shape[0], self.wake_core_m)
@@ -415,8 +411,13 @@ class Simulation:
         # the trailing-edge row's spanwise segments lie on the bound trailing-edge segments,
         # whose circulation they cancel where it does not change (a steady wing): they keep
         # the bound filaments' core, so that the two cancel at the collocation points as well
-        # (with a wake core of 0.05 c a steady wing's lift slope fell by 2-24 % otherwise)
-        rc[np.concatenate(at_te * self._copies)] = self.ring_core_m
+        # (with a wake core of 0.05 c a steady wing's lift slope fell by 2-24 % otherwise);
+        # without a wake core of its own (the defaults) they have it already
+        if self.wake_core_m != self.ring_core_m:
+            per = len(gs) // self.nw  # each blade's parts: its grid (spanwise segments, the trailing
+            # edge's row first), then its closing filaments
+            at_te = [np.arange(part.shape[0]) < (self.nsw if k % per == 0 else 0) for k, part in enumerate(gs)]
+            rc[np.concatenate(at_te * self._copies)] = self.ring_core_m
         return (self._replicate(np.concatenate(xs1), -1), self._replicate(np.concatenate(xs2), -1), g, rc)
 
     def _bound_geometry(self, geo):

@@ -8,8 +8,9 @@ as in benchmarks/sensitivity.py) and takes the tip-vortex path
 (`rotor_gym.solver.result.tip_vortex_path`: buffer tip nodes, then the particles shed at
 the tip) and the rolled-up tip vortex's (`tip_vortex_centroid_path`: the centroid of the
 vorticity trailed outboard of the bound circulation's peak) after every step of the last
-revolution; each path's radius and depth below the rotor are averaged in bins of wake age (the path repeats every 360/N_b deg of rotation, so
-these snapshots sample it at every phase). Beside them, Landgrebe's tip-vortex path
+revolution; each path's radius and depth below the rotor are averaged in bins of wake age
+(the path repeats every 360/N_b deg of rotation, so these snapshots sample it at every
+phase). Beside them, Landgrebe's tip-vortex path
 (thesis eqs. 2.35-2.45, `rotor_gym.solver.prescribed.LandgrebeWake`; a correlation of
 flow-visualisation measurements on model rotors) at the run's own C_T, the mean of its
 last --average revolutions. The record carries the command, the machine and the source
@@ -31,8 +32,8 @@ from rotor_gym.io.files import write_json
 from rotor_gym.solver.prescribed import LandgrebeWake
 from rotor_gym.solver.result import tip_vortex_centroid_path, tip_vortex_path
 from rotor_gym.solver.settings import SolverSettings
-from rotor_gym.studies import revolution_means
 from rotor_gym.solver.uvlm import Simulation
+from rotor_gym.studies import revolution_means
 from sensitivity import _change  # benchmarks/sensitivity.py, beside this script
 
 AGES_DEG = (30, 90, 180, 270, 360, 540, 720)

@@ -276,7 +276,8 @@ def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, 
                 "model": model, "core": core, "core_over_chord": size, "collective_deg": theta,
                 "CT_revolutions": revolution_means(res.CT_history, sim.steps_per_revolution),
                 "CT": res.CT, "CQ": res.CQ, "FM": res.FM, "transient": res.transient,
-                "tip_vortex": res.tip_vortex, "n_particles": res.n_particles, "wall_time_s": res.wall_time_s})
+                "tip_vortex": res.tip_vortex, "tip_vortex_centroid": res.tip_vortex_centroid,
+                "n_particles": res.n_particles, "wall_time_s": res.wall_time_s})
             if out_dir is not None:
                 from .io.files import write_json
 
@@ -292,6 +293,23 @@ def _case_name(run) -> str:
         return "vorton"
     size = "bound core" if run["core_over_chord"] is None else f"r_c0 = {run['core_over_chord']:g} c"
     return f"panel, {run['core']}, {size}"
+
+
+def _depth_at(path: dict, ages_deg) -> np.ndarray:
+    """A tip-vortex path's depth z/R interpolated at wake ages (deg)."""
+    age = np.asarray(path["wake_age_deg"], dtype=float)
+    order = np.argsort(age, kind="stable")
+    return np.interp(ages_deg, age[order], np.asarray(path["z_over_R"], dtype=float)[order])
+
+
+def path_gap(path: dict, reference: dict, up_to_deg: float = 360.0) -> float:
+    """Largest |z/R difference| between two tip-vortex paths over wake ages 0..up_to_deg,
+    each interpolated at the reference's ages in that range."""
+    ages = np.asarray(reference["wake_age_deg"], dtype=float)
+    ages = ages[ages <= up_to_deg]
+    if ages.size == 0 or not path["wake_age_deg"]:
+        return float("nan")
+    return float(np.max(np.abs(_depth_at(path, ages) - _depth_at(reference, ages))))
 
 
 def write_study_markdown(study: dict, path) -> None:
@@ -314,6 +332,19 @@ def write_study_markdown(study: dict, path) -> None:
         for r in runs:
             lines.append(f"| {_case_name(r)} | {r['CT']:.5f} | {r['CQ']:.6f} | {r['FM']:.3f} | "
                          f"{r['wall_time_s']:.0f} | {'transient' if r['transient'] else ''} |")
+        vorton = next((r for r in runs if r["model"] == "vorton"), None)
+        if vorton is not None and all("tip_vortex_centroid" in r for r in runs):
+            lines += ["", "Tip vortex, depth z/R below the rotor at 180 / 360 deg of wake age and the largest "
+                      "difference from the vorton wake's up to 360 deg: the outermost strip's trailer, and the "
+                      "rolled-up vortex (the centroid of the vorticity trailed outboard of the loading's peak):", "",
+                      "| case | trailer at 180 / 360 | largest difference | rolled-up at 180 / 360 | largest difference |",
+                      "|---|---|---|---|---|"]
+            for r in runs:
+                tv, tc = r["tip_vortex"], r["tip_vortex_centroid"]
+                z_t, z_c = _depth_at(tv, [180.0, 360.0]), _depth_at(tc, [180.0, 360.0])
+                lines.append(f"| {_case_name(r)} | {z_t[0]:.3f} / {z_t[1]:.3f} | "
+                             f"{path_gap(tv, vorton['tip_vortex']):.3f} | {z_c[0]:.3f} / {z_c[1]:.3f} | "
+                             f"{path_gap(tc, vorton['tip_vortex_centroid']):.3f} |")
         lines.append("")
     with atomic_path(path) as tmp:
         with open(tmp, "w") as fh:

@@ -183,6 +183,17 @@ def test_climb_sweep_averages_the_window_it_is_asked_for():
         climb_sweep(rotor, [0.05], settings=s, revolutions=1.0, average_revolutions=2.0)
 
 
+def test_path_gap_is_the_largest_depth_difference_up_to_the_age():
+    from rotor_gym.studies import path_gap
+
+    ref = {"wake_age_deg": [0.0, 90.0, 180.0, 360.0, 720.0], "z_over_R": [0.0, 0.01, 0.02, 0.2, 0.6]}
+    other = {"wake_age_deg": [0.0, 400.0, 720.0], "z_over_R": [0.0, 0.4, 0.72]}  # z = age/1000, then to 0.72
+    assert path_gap(ref, ref) == 0.0
+    # at the reference's ages up to 360: |age/1000 - z_ref| = 0, 0.08, 0.16, 0.16
+    assert path_gap(other, ref) == pytest.approx(0.16, abs=1e-12)
+    assert path_gap(other, ref, up_to_deg=90.0) == pytest.approx(0.08, abs=1e-12)
+
+
 def test_study_core_models_writes_its_tables_and_figure(capsys, tmp_path):
     out = tmp_path / "study"
     args = ["study", "core-models", "--out", str(out), "--collectives", "8", "--cores", "scully,vatistas",
@@ -199,6 +210,9 @@ def test_study_core_models_writes_its_tables_and_figure(capsys, tmp_path):
     assert d["command"].startswith("rotor-gym study core-models") and "git_commit" in d
     table = (out / "core_models.md").read_text()
     assert "## Collective 8 deg" in table and "panel, scully, r_c0 = 0.05 c" in table
+    vorton_row = next(line for line in table.splitlines() if line.startswith("| vorton |") and "/" in line)
+    assert vorton_row.count("| 0.000 |") == 2  # its tip paths differ from its own by nothing
+    assert all(r["tip_vortex_centroid"]["z_over_R"] for r in d["runs"])
     assert (out / "core_models.png").stat().st_size > 1000
     assert main(["study", "core-models", "--out", str(out), "--cores", "rankine", "--no-progress"]) == 2
     assert "core" in capsys.readouterr().err

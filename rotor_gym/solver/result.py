@@ -117,8 +117,8 @@ def tip_vortex_centroid_path(sim, blade: int = 0) -> dict:
 
     The trailing edge and every buffer row: their trailing nodes outboard of the peak strip,
     weighted by the magnitude of each node's trailed circulation; then the particles of the
-    strips outboard of the peak shed from each row (the same birth step), weighted by the
-    magnitude of their strengths. Wake age in degrees; r/R from the shaft; z/R positive below
+    strips outboard of the peak (the tip strip where the peak is there) shed from each row
+    (the same birth step), weighted by the magnitude of their strengths. Wake age in degrees; r/R from the shaft; z/R positive below
     the rotor plane; `circulation`, the trailed circulation outboard of the peak at the
     trailing edge and in each buffer row (m^2/s: it is the peak circulation of that row where
     the loading falls monotonically to the tip) and None where the row is particles."""
@@ -141,7 +141,10 @@ def tip_vortex_centroid_path(sim, blade: int = 0) -> dict:
         ages.append(m * dpsi)
         pts.append(w @ nodes[first:] / w.sum())
         circ.append(float(np.sum(trailed)))
-    sel = (sim.p_blade == blade) & (sim.p_span > k_peak)
+    # particles of the strips outboard of the peak; where the peak is the tip strip (a coarse
+    # blade), the tip strip's, whose outer edge trails the tip vortex
+    outboard = sim.p_span > k_peak if k_peak < sim.ns - 1 else sim.p_span == sim.ns - 1
+    sel = (sim.p_blade == blade) & outboard
     if np.any(sel):
         birth = sim.p_birth[sel]
         w = np.linalg.norm(sim.p_alpha[:, sel], axis=0)

@@ -33,7 +33,7 @@ from rotor_gym.solver.prescribed import LandgrebeWake
 from rotor_gym.solver.result import tip_vortex_centroid_path, tip_vortex_path
 from rotor_gym.solver.settings import SolverSettings
 from rotor_gym.solver.uvlm import Simulation
-from rotor_gym.studies import revolution_means
+from rotor_gym.studies import path_at, revolution_means
 from sensitivity import _change  # benchmarks/sensitivity.py, beside this script
 
 AGES_DEG = (30, 90, 180, 270, 360, 540, 720)
@@ -61,14 +61,8 @@ def _interpolated(paths, step_deg: float):
     point per shed row, whose ages fall between the bins' centres."""
     top = min(max(q["wake_age_deg"]) for q in paths)
     grid = np.arange(0.0, top + 1e-9, step_deg)
-    sampled = []
-    for q in paths:
-        o = np.argsort(q["wake_age_deg"], kind="stable")
-        age = np.asarray(q["wake_age_deg"])[o]
-        sampled.append((np.interp(grid, age, np.asarray(q["r_over_R"])[o]),
-                        np.interp(grid, age, np.asarray(q["z_over_R"])[o])))
-    r = np.mean([a for a, _ in sampled], axis=0)
-    z = np.mean([b for _, b in sampled], axis=0)
+    r = np.mean([path_at(q, grid, "r_over_R") for q in paths], axis=0)
+    z = np.mean([path_at(q, grid, "z_over_R") for q in paths], axis=0)
     return [{"age_deg": float(a), "r_over_R": float(ri), "z_over_R": float(zi), "n": len(paths)}
             for a, ri, zi in zip(grid, r, z)]
 

@@ -295,11 +295,12 @@ def _case_name(run) -> str:
     return f"panel, {run['core']}, {size}"
 
 
-def _depth_at(path: dict, ages_deg) -> np.ndarray:
-    """A tip-vortex path's depth z/R interpolated at wake ages (deg)."""
+def path_at(path: dict, ages_deg, key: str = "z_over_R") -> np.ndarray:
+    """A tip-vortex path's `key` (depth z/R, or radius r/R) interpolated linearly at wake ages
+    (deg), its points taken in order of age."""
     age = np.asarray(path["wake_age_deg"], dtype=float)
     order = np.argsort(age, kind="stable")
-    return np.interp(ages_deg, age[order], np.asarray(path["z_over_R"], dtype=float)[order])
+    return np.interp(ages_deg, age[order], np.asarray(path[key], dtype=float)[order])
 
 
 def path_gap(path: dict, reference: dict, up_to_deg: float = 360.0) -> float:
@@ -309,7 +310,7 @@ def path_gap(path: dict, reference: dict, up_to_deg: float = 360.0) -> float:
     ages = ages[ages <= up_to_deg]
     if ages.size == 0 or not path["wake_age_deg"]:
         return float("nan")
-    return float(np.max(np.abs(_depth_at(path, ages) - _depth_at(reference, ages))))
+    return float(np.max(np.abs(path_at(path, ages) - path_at(reference, ages))))
 
 
 def write_study_markdown(study: dict, path) -> None:
@@ -341,7 +342,7 @@ def write_study_markdown(study: dict, path) -> None:
                       "|---|---|---|---|---|"]
             for r in runs:
                 tv, tc = r["tip_vortex"], r["tip_vortex_centroid"]
-                z_t, z_c = _depth_at(tv, [180.0, 360.0]), _depth_at(tc, [180.0, 360.0])
+                z_t, z_c = path_at(tv, [180.0, 360.0]), path_at(tc, [180.0, 360.0])
                 lines.append(f"| {_case_name(r)} | {z_t[0]:.3f} / {z_t[1]:.3f} | "
                              f"{path_gap(tv, vorton['tip_vortex']):.3f} | {z_c[0]:.3f} / {z_c[1]:.3f} | "
                              f"{path_gap(tc, vorton['tip_vortex_centroid']):.3f} |")

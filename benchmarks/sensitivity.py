@@ -8,7 +8,9 @@ Each NAME=VALUE is one run of the Caradonna-Tung rotor at the solver defaults wi
 setting changed (NAME=VALUE,NAME=VALUE changes several together; the defaults themselves
 with `defaults`); the converged figure is the mean
 of revolutions 11-20 with the scatter of the revolution means, and the wake's azimuthal
-circulation about the shaft at the end of every revolution (rotor_gym.studies.wake_circulation). Writes
+circulation about the shaft at the end of every revolution (rotor_gym.studies.wake_circulation), in
+all, by radial band, and by revolution of wake age with where that part of the wake lies
+(wake_circulation_by_age: where a drifting wake's circulation appears). Writes
 benchmarks/results/sensitivity_<collective>deg[_z<height>].json after every run (command, commit,
 machine, each run's settings, revolution means, wall time), so an interrupted study keeps
 what it computed.
@@ -29,7 +31,7 @@ from rotor_gym.geometry.presets import get_rotor
 from rotor_gym.io.files import write_json
 from rotor_gym.solver.settings import SolverSettings
 from rotor_gym.solver.uvlm import Simulation
-from rotor_gym.studies import revolution_means, wake_circulation
+from rotor_gym.studies import revolution_means, wake_circulation, wake_circulation_by_age
 
 
 def _change(text: str) -> dict:
@@ -67,12 +69,15 @@ def main(argv=None) -> int:
         sim = Simulation(get_rotor("caradonna-tung"), args.collective, SolverSettings(**change),
                          height_over_R=args.height)
         n = sim.steps_per_revolution
-        circulation = []  # the wake's azimuthal circulation at the end of every revolution
+        circulation, by_age = [], []  # the wake's azimuthal circulation at the end of every revolution
 
-        def each_step(sim, loads, n=n, circulation=circulation):
+        def each_step(sim, loads, n=n, circulation=circulation, by_age=by_age):
             if sim.state.step_index % n == 0:
                 p = sim.particles()
                 circulation.append(wake_circulation(p["pos"], p["alpha"], sim.R))
+                rows = wake_circulation_by_age(p["pos"], p["alpha"], (sim.state.step_index - p["birth"]) / n, sim.R,
+                                               hub_z_m=float(sim.hub[2]))
+                by_age.append([{k: v for k, v in r.items() if k != "bands_over_R"} for r in rows])
 
         try:
             res = sim.run(args.revolutions, callback=each_step)
@@ -95,6 +100,7 @@ def main(argv=None) -> int:
             "wake_circulation_total": [c["total"] for c in circulation],
             "wake_circulation_by_band": [c["by_band"] for c in circulation],
             "wake_circulation_bands_over_R": circulation[0]["bands_over_R"] if circulation else None,
+            "wake_circulation_by_age": by_age,
             **run})
         write_json(out, record)
         last = record["runs"][-1]

@@ -239,6 +239,33 @@ def wake_circulation(pos, alpha, radius_m: float, bands_over_R=RADIAL_BANDS_OVER
             "by_band": [float(v) for v in band_sums]}
 
 
+def wake_circulation_by_age(pos, alpha, age_revs, radius_m: float, hub_z_m: float = 0.0,
+                            bands_over_R=RADIAL_BANDS_OVER_R) -> list[dict]:
+    """wake_circulation of the particles of each whole revolution of wake age (age_revs (N,):
+    each particle's age in revolutions; bin k holds ages [k, k+1)), with where that part of
+    the wake lies: the |alpha|-weighted mean radius over R and depth below the hub over R
+    (None for an empty bin). Where a drifting wake's circulation appears, in age and radius."""
+    pos = np.asarray(pos, dtype=float)
+    alpha = np.asarray(alpha, dtype=float)
+    age = np.asarray(age_revs, dtype=float)
+    if age.shape != (pos.shape[1],):
+        raise ValueError(f"age_revs must have one age per particle ({pos.shape[1]}), got shape {age.shape}")
+    weight = np.linalg.norm(alpha, axis=0)
+    out = []
+    for k in range(int(np.floor(age.max())) + 1 if age.size else 0):
+        sel = (age >= k) & (age < k + 1)
+        row = {"age_revs": [float(k), float(k + 1)], "n_particles": int(sel.sum()),
+               **wake_circulation(pos[:, sel], alpha[:, sel], radius_m, bands_over_R)}
+        w = weight[sel]
+        if w.sum() > 0.0:
+            row["mean_r_over_R"] = float(np.average(np.hypot(pos[0, sel], pos[1, sel]), weights=w) / radius_m)
+            row["mean_depth_over_R"] = float(np.average(hub_z_m - pos[2, sel], weights=w) / radius_m)
+        else:
+            row["mean_r_over_R"] = row["mean_depth_over_R"] = None
+        out.append(row)
+    return out
+
+
 def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, core_sizes=(None,),
                      revolutions: float = 10.0, settings=None, out_dir=None, progress: bool = False,
                      provenance: dict | None = None) -> dict:

@@ -91,6 +91,11 @@ class SolverSettings:
         order in dt (test), and first order where the particles fade with age (faded
         sources break the pairwise antisymmetry). The gradient includes each particle's
         own term, which damps the increment across its strength (docs/wake.md).
+    stretching_own_term = True
+        Whether the Cayley map's matrix keeps each particle's own term, -q(0)/(4 pi)
+        eps.alpha, a rotation about its strength that adds nothing to the explicit rate;
+        False is the consistent discretisation (the other particles' and the filaments'
+        gradient only). The relaxation's local vorticity keeps the own term either way.
     relaxation = 0.3
         Pedrizzetti relaxation of each strength towards the local vorticity, as the
         fraction per 10 deg of rotation: 1 - 0.7^(dpsi/10 deg) per step (0.3 at 10 deg,
@@ -174,6 +179,7 @@ class SolverSettings:
     ring_core_model: str = "vatistas"
     integrator: str = "euler"
     stretching: str = "transposed"
+    stretching_own_term: bool = True
     relaxation: float = 0.3
     relaxation_scheme: str = "projection"
     free_wake: bool = True
@@ -217,7 +223,7 @@ class SolverSettings:
         _checks.in_range("relaxation", self.relaxation, 0.0, 1.0)
         _checks.choice("relaxation_scheme", self.relaxation_scheme, RELAXATION_SCHEMES)
         _checks.choice("root_vortex", self.root_vortex, ROOT_VORTEX)
-        for name in ("free_wake", "blade_symmetry"):
+        for name in ("free_wake", "blade_symmetry", "stretching_own_term"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{name} must be True or False, got {getattr(self, name)!r}")
         if self.max_wake_age_revs is not None:

@@ -38,7 +38,7 @@ from ..kernels.segments import core_code, ring_normal_influence, segments_on_poi
 from ..wake.convection import (INTEGRATORS, PREDICTOR_CORRECTOR, adams_bashforth_velocity, adams_moulton_velocity,
                                checked_speed, displaced, pushed_history, wake_velocity)
 from ..wake.cores import grown_core, grown_particle_core_squared
-from ..wake.dynamics import fade_weights, prune, relaxation_per_step, stretch_and_relax
+from ..wake.dynamics import fade_weights, prune, relaxation_per_step, self_gradient, stretch_and_relax
 from ..wake.merge import merge_particles
 from ..wake.particles import ParticleArrays
 from ..wake.rings import BufferRows, grid_circulation, grid_geometry, grid_segments, ring_corners, shed_and_convert
@@ -678,9 +678,13 @@ class Simulation:
         if grad is not None:
             # The gradient holds each particle's own term, a rotation about its strength
             # that adds nothing to the rate but damps the Cayley increment across it;
-            # without it the 8 deg default run diverged at step 712 (docs/wake.md).
+            # without it the 8 deg run at the defaults of then diverged at step 712
+            # (docs/wake.md). stretching_own_term=False leaves it out of the stretching.
+            # (the own term as the particle sum has it: the particle's faded strength as a source)
+            own = None if s.stretching_own_term else self_gradient(self._source_alpha(st), core2)
             p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching,
-                                        relaxation_per_step(s.relaxation, self.dt, self.omega), n, s.relaxation_scheme)
+                                        relaxation_per_step(s.relaxation, self.dt, self.omega), n, s.relaxation_scheme,
+                                        own_gradient=own)
         clock.mark("convection, stretching, relaxation")
         if self.corrector:
             pred = self.predicted_state(st, solved, new_nodes, p_pos, p_alpha)

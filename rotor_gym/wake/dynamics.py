@@ -102,16 +102,19 @@ def self_gradient(alpha, sigma2):
 
 
 def stretch_and_relax(alpha, grad, dt, scheme: str, relaxation: float, step_index: int,
-                      relaxation_scheme: str = "projection"):
+                      relaxation_scheme: str = "projection", own_gradient=None):
     """Strengths after one step of vortex stretching (Cayley map of the frozen gradient,
     kernels/particles.stretch_step) and Pedrizzetti relaxation towards the local vorticity.
 
     grad: (9, N) velocity gradient at the particles, each particle's own term included
     (see self_gradient); relaxation: the fraction of this step (relaxation_per_step);
-    relaxation_scheme: kernels/particles.relax_to_vorticity."""
+    relaxation_scheme: kernels/particles.relax_to_vorticity; own_gradient: (9, N) the
+    particles' own terms (self_gradient) to leave out of the stretching step, or None to
+    keep them in it. The relaxation's local vorticity is grad's, own terms included."""
     if scheme != "none":
+        stretch_grad = grad if own_gradient is None else np.ascontiguousarray(grad - own_gradient)
         try:
-            alpha = stretch_step(alpha, grad, dt, scheme)
+            alpha = stretch_step(alpha, stretch_grad, dt, scheme)
         except np.linalg.LinAlgError as exc:  # a gradient of 2/dt: the wake has blown up
             raise SolverDivergenceError(step_index, "particle stretching", str(exc)) from exc
     if relaxation > 0.0:

@@ -209,3 +209,50 @@ def test_fade_weights_fall_linearly_over_the_last_stretch_of_wake_age():
     np.testing.assert_allclose(w, [1.0, 1.0, 1.0, 1.0, 2.5 / 6.0, 0.0, 0.0, 0.0], rtol=0, atol=1e-15)
     assert fade_weights(age[:4], 96.0, 6.0) is None  # every weight 1: nothing to fade
     assert fade_weights(age, 96.0, 0.0) is None  # no fading
+
+
+def test_leaving_the_own_term_out_changes_the_stretching_only_and_the_relaxation_keeps_it():
+    pos, alpha, sigma2 = _cloud(30, 5)
+    g = _gradient(pos, alpha, sigma2)
+    own = self_gradient(alpha, sigma2)
+    dt = 0.5 / np.max(np.abs(g - own))
+    for relax in (0.0, 0.3):
+        got = stretch_and_relax(alpha, g, dt, "transposed", relax, 0, "projection", own_gradient=own)
+        expect = stretch_step(alpha, g - own, dt, "transposed")
+        if relax:
+            expect = relax_to_vorticity(expect, g, relax, "projection")
+        np.testing.assert_allclose(got, expect, rtol=1e-13, atol=1e-16)
+    kept = stretch_and_relax(alpha, g, dt, "transposed", 0.3, 0, "projection")
+    assert np.max(np.abs(got - kept)) > 1e-3 * np.max(np.abs(alpha))
+
+
+def test_the_solver_leaves_its_particles_own_terms_out_of_the_stretching_when_told(monkeypatch):
+    """On the solver's own step: with stretching_own_term=False, Simulation.advance hands the
+    stretching the kernel's own term of every particle (self_gradient of its strength and
+    core: a young wake, nothing faded, cores not grown) to leave out, and the flow changes."""
+    import rotor_gym.solver.uvlm as uvlm
+    from rotor_gym.geometry.presets import get_rotor
+    from rotor_gym.solver.settings import SolverSettings
+
+    seen = []
+    real = uvlm.stretch_and_relax
+
+    def spy(alpha, grad, *args, own_gradient=None, **kw):
+        seen.append((alpha.copy(), own_gradient))
+        return real(alpha, grad, *args, own_gradient=own_gradient, **kw)
+
+    monkeypatch.setattr(uvlm, "stretch_and_relax", spy)
+    settings = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_wake_age_revs=8.0)
+    runs = {}
+    for own_term in (True, False):
+        seen.clear()
+        sim = uvlm.Simulation(get_rotor("caradonna-tung"), 8.0, settings.with_(stretching_own_term=own_term))
+        sim.run(1.5, ramp_revolutions=0.5)
+        sigma2 = sim.state.p_sigma[: seen[-1][0].shape[1]] ** 2  # no particle pruned or merged yet
+        alpha, own = seen[-1]
+        if own_term:
+            assert own is None
+        else:
+            np.testing.assert_allclose(own, self_gradient(alpha, sigma2), rtol=1e-14, atol=0.0)
+        runs[own_term] = sim.state.p_alpha
+    assert runs[True].shape == runs[False].shape and not np.array_equal(runs[True], runs[False])

@@ -679,8 +679,8 @@ class Simulation:
             # The gradient holds each particle's own term, a rotation about its strength
             # that adds nothing to the rate but damps the Cayley increment across it;
             # without it the 8 deg run at the defaults of then diverged at step 712
-            # (docs/wake.md). stretching_own_term=False leaves it out of the stretching.
-            # (the own term as the particle sum has it: the particle's faded strength as a source)
+            # (docs/wake.md). stretching_own_term=False leaves it out of the stretching, as
+            # the particle sum has it: with the particle's faded strength as a source.
             own = None if s.stretching_own_term else self_gradient(self._source_alpha(st), core2)
             p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching,
                                         relaxation_per_step(s.relaxation, self.dt, self.omega), n, s.relaxation_scheme,

@@ -28,8 +28,7 @@ from rotor_gym.geometry.presets import get_rotor
 from rotor_gym.io.files import write_json
 from rotor_gym.solver.settings import SolverSettings
 from rotor_gym.solver.uvlm import Simulation
-from rotor_gym.studies import wake_circulation_by_age
-from rotor_gym.wake.cores import grown_particle_core_squared
+from rotor_gym.studies import revolution_means, wake_circulation_by_age
 from sensitivity import _change  # benchmarks/sensitivity.py, beside this script
 
 
@@ -62,12 +61,7 @@ def main(argv=None) -> int:
     parts = sim.particles()
     pos = parts["pos"]
     age = (sim.state.step_index - parts["birth"]) / n_rev
-    settings = sim.settings
-    sigma = parts["sigma"]
-    if settings.resolved_core_growth():  # the cores the flow sees (Simulation's rule, wake/cores.py)
-        sigma = np.sqrt(grown_particle_core_squared(sigma, parts["alpha"], age * n_rev * sim.dt,
-                                                    settings.particle_overlap, settings.core_growth_a1))
-    ratio = nearest_neighbour_distance(pos) / sigma
+    ratio = nearest_neighbour_distance(pos) / sim.particle_cores()
     circulation = wake_circulation_by_age(pos, parts["alpha"], age, sim.R, hub_z_m=float(sim.hub[2]))
     rows = []
     for row in circulation:
@@ -76,11 +70,9 @@ def main(argv=None) -> int:
         rows.append({**{k: v for k, v in row.items() if k != "bands_over_R"},
                      "h_over_sigma_median": float(np.median(ratio[sel])) if sel.any() else None,
                      "h_over_sigma_p90": float(np.percentile(ratio[sel], 90)) if sel.any() else None})
-    ct = np.asarray(result.CT_history)
-    revs = ct[: ct.size // n_rev * n_rev].reshape(-1, n_rev).mean(axis=1)
     record = {"command": "python benchmarks/wake_overlap.py " + " ".join(argv), "machine": machine(),
               **source_revision(), "change": change, "collective_deg": args.collective,
-              "revolutions": args.revolutions, "CT_revolutions": [float(v) for v in revs],
+              "revolutions": args.revolutions, "CT_revolutions": revolution_means(result.CT_history, n_rev),
               "wall_time_s": result.wall_time_s, "n_particles": int(pos.shape[1]),
               "bands_over_R": circulation[0]["bands_over_R"] if circulation else None, "by_age": rows}
     write_json(args.out, record)

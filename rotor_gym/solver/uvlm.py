@@ -245,6 +245,12 @@ class Simulation:
                 "sigma": np.tile(st.p_sigma, k), "blade": blade, "span": np.tile(st.p_span, k),
                 "birth": np.tile(st.p_birth, k)}
 
+    def particle_cores(self) -> np.ndarray:
+        """The cores the flow sees now, every blade's particles in the order of particles():
+        their spacing cores, grown with age when the wake's cores grow (core_growth)."""
+        st = self.state
+        return np.tile(np.sqrt(self._particle_core2(st.particles, st.step_index)), self._copies)
+
     def _local(self, collective_deg: float):
         """The blade-0 lattice at this collective (cached)."""
         return self._local_stacked(collective_deg).lattice

@@ -37,3 +37,7 @@ def test_the_solver_s_particle_cores_grow_with_their_age():
     assert np.all(sim.sources(st).particle_sigma2[:n] > st.p_sigma**2)
     plain.restore(st)
     np.testing.assert_array_equal(plain.sources(st).particle_sigma2[:n], st.p_sigma**2)
+    # particle_cores(): the same cores, every blade's, in the order of particles()
+    copies = sim.particles()["sigma"].shape[0] // n
+    np.testing.assert_allclose(sim.particle_cores(), np.sqrt(np.tile(expected, copies)), rtol=1e-13)
+    np.testing.assert_array_equal(plain.particle_cores(), plain.particles()["sigma"])

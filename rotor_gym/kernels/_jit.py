@@ -12,6 +12,12 @@ kernel loaded from numba's on-disk cache gave results that differed in the last 
 (measured: 7e-15 in a velocity of order 1, at step 23 of a hover run), and the flow
 amplified that into C_T differences of several percent within three revolutions. The
 serial kernels give the same bits compiled or cached (tests/kernels/test_jit.py).
+
+`start_blocks` overlaps a kernel with the caller's own work: a first share of the blocks
+runs on a worker thread while the calling thread goes on (Python and other kernels), and
+the calling thread computes the rest when it needs the result (`PendingBlocks.finish`). The
+share is learned from the times measured (`BlockBalance`), so it changes from call to call,
+but no result depends on it: each block is the same computation on whichever thread.
 """
 
 from __future__ import annotations
@@ -56,6 +62,7 @@ kernel_clock = _KernelClock()
 _pool: ThreadPoolExecutor | None = None
 _pool_size = 0
 _lock = threading.Lock()
+_in_flight = 0  # start_blocks jobs running on a worker thread: other calls stay serial meanwhile
 
 
 def kernel(fn):
@@ -104,10 +111,11 @@ def n_threads() -> int:
 def _forget_pool_in_child():
     # a forked child inherits the pool object but not its threads: work handed to it
     # would never run, so the child starts a pool of its own when it needs one
-    global _pool, _pool_size, _lock
+    global _pool, _pool_size, _lock, _in_flight
     _pool = None
     _pool_size = 0
     _lock = threading.Lock()
+    _in_flight = 0
 
 
 os.register_at_fork(after_in_child=_forget_pool_in_child)
@@ -133,7 +141,7 @@ def run_blocks(compiled, n_items: int, work: int, *args, block: int = BLOCK, chu
     t0 = time.perf_counter() if kernel_clock.enabled else 0.0
     n_blocks = (n_items + block - 1) // block
     threads = min(n_threads(), n_blocks)
-    if work < SERIAL_WORK or threads <= 1:
+    if work < SERIAL_WORK or threads <= 1 or _in_flight:
         compiled(*args, 0, n_blocks)
     elif chunks_per_thread > 1:
         n_chunks = min(n_blocks, threads * chunks_per_thread)
@@ -151,3 +159,98 @@ def run_blocks(compiled, n_items: int, work: int, *args, block: int = BLOCK, chu
             f.result()
     if kernel_clock.enabled:
         kernel_clock.seconds += time.perf_counter() - t0
+
+
+class BlockBalance:
+    """How many of a start_blocks job's blocks the worker thread takes, learned from the
+    last jobs' times so that the worker finishes when the calling thread, after its own
+    work, finishes the rest: with c the worker's time per block and P the caller's time
+    between start and finish, the worker takes (N + P/c)/2 of the N blocks. Keep one per
+    call site (the caller's work differs between sites)."""
+
+    def __init__(self, smoothing: float = 0.3):
+        self.smoothing = smoothing
+        self.fraction = 0.5  # of the blocks, to the worker
+
+    def worker_blocks(self, n_blocks: int) -> int:
+        return min(n_blocks, max(1, int(round(self.fraction * n_blocks))))
+
+    def update(self, n_blocks: int, worker_blocks: int, worker_s: float, caller_s: float) -> None:
+        if worker_blocks <= 0 or worker_s <= 0.0:
+            return
+        per_block = worker_s / worker_blocks
+        ideal = min(1.0, (n_blocks + caller_s / per_block) / (2.0 * n_blocks))
+        self.fraction += self.smoothing * (ideal - self.fraction)
+
+
+def _timed_call(compiled, args, lo, hi):
+    t0 = time.perf_counter()
+    compiled(*args, lo, hi)
+    return time.perf_counter() - t0
+
+
+class PendingBlocks:
+    """compiled(*args, lo, hi) over blocks [lo, hi), begun by start_blocks: a first share on
+    a worker thread, the rest on the calling thread in finish(). Until finish() returns, the
+    outputs are being written and must not be read."""
+
+    def __init__(self, compiled, args, lo: int, hi: int, balance: BlockBalance | None):
+        global _in_flight
+        self._compiled, self._args, self._lo, self._hi, self._balance = compiled, args, lo, hi, balance
+        self._future = None
+        self._split = lo
+        threads = n_threads()
+        if balance is not None and threads > 1 and hi > lo and not _in_flight:
+            split = lo + balance.worker_blocks(hi - lo)
+            with _lock:
+                _in_flight += 1
+            try:
+                self._future = _executor(threads).submit(_timed_call, compiled, args, lo, split)
+            except BaseException:
+                with _lock:
+                    _in_flight -= 1
+                raise
+            self._split = split
+        self._started = time.perf_counter()
+        self._done = False
+
+    def finish(self) -> None:
+        """Compute the blocks left to this thread and wait for the worker's (also after an
+        error on the calling thread, so that no worker outlives its job)."""
+        global _in_flight
+        if self._done:
+            return
+        self._done = True
+        t_call = time.perf_counter()
+        try:
+            if self._split < self._hi:
+                self._compiled(*self._args, self._split, self._hi)
+        finally:
+            if self._future is not None:
+                try:
+                    worker_s = self._future.result()
+                finally:
+                    with _lock:
+                        _in_flight -= 1
+        if kernel_clock.enabled:
+            kernel_clock.seconds += time.perf_counter() - t_call
+        if self._future is not None:
+            self._balance.update(self._hi - self._lo, self._split - self._lo, worker_s, t_call - self._started)
+
+
+def start_blocks(compiled, n_items: int, *args, block: int = BLOCK, first_items: int = 0,
+                 balance: BlockBalance | None = None) -> PendingBlocks:
+    """Begin compiled(*args, lo, hi) over the blocks of n_items items: the blocks holding
+    items 0..first_items-1 now, on this thread (their results can be read on return), the
+    others begun on a worker thread when more than one thread is allowed and a balance is
+    given, and finished by the returned job's finish(). On one thread everything but the
+    first blocks is done in finish()."""
+    n_blocks = (n_items + block - 1) // block
+    first = min(n_blocks, (first_items + block - 1) // block)
+    job = PendingBlocks(compiled, args, first, n_blocks, balance)
+    if first:
+        t0 = time.perf_counter()
+        compiled(*args, 0, first)
+        if kernel_clock.enabled:
+            kernel_clock.seconds += time.perf_counter() - t0
+    return job

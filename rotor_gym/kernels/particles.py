@@ -26,7 +26,7 @@ import numpy as np
 
 from numba import njit
 
-from ._jit import BLOCK, kernel, run_blocks, with_constants
+from ._jit import BLOCK, PendingBlocks, kernel, run_blocks, start_blocks, with_constants
 
 INV_FOUR_PI = 1.0 / (4.0 * math.pi)
 
@@ -231,14 +231,29 @@ def particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_o
     pass them as sources (with_images). precision "float32" does the arithmetic in single
     precision (about twice the interactions per second; outputs stay float64). The bits
     do not depend on the number of threads."""
+    m = tpos.shape[1]
+    compiled, args, block = _kernel_call(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, precision)
+    run_blocks(compiled, m, m * spos.shape[1], *args, block=block)
+
+
+def start_particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, precision="float64",
+                               *, first_targets=0, balance=None) -> PendingBlocks:
+    """particles_on_targets begun: targets 0..first_targets-1 (and the rest of their block)
+    are done on return; the others are begun on a worker thread when more than one thread is
+    allowed and a BlockBalance is given, and are done once the returned job's finish()
+    returns. The outputs hold the same bits as particles_on_targets gives."""
+    compiled, args, block = _kernel_call(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, precision)
+    return start_blocks(compiled, tpos.shape[1], *args, block=block, first_items=first_targets, balance=balance)
+
+
+def _kernel_call(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, precision):
+    """(compiled kernel, its arguments before the block range, targets per block)."""
     if precision not in _CONSTANTS:
         raise ValueError(f"precision must be one of {list(PRECISIONS)}, got {precision!r}")
     dt = np.dtype(precision)
-    m = tpos.shape[1]
-    block = _BLOCKS[precision]
     arrays = [np.ascontiguousarray(a, dtype=dt) for a in (tpos, tsig2, spos, salpha, ssig2)]
-    run_blocks(_KERNELS[precision], m, m * spos.shape[1], *arrays, int(n_vel), int(grad_from), u_out, g_out,
-               _CONSTANTS[precision], block=block)
+    args = (*arrays, int(n_vel), int(grad_from), u_out, g_out, _CONSTANTS[precision])
+    return _KERNELS[precision], args, _BLOCKS[precision]
 
 
 def particles_on_points(tpos, tsig2, spos, salpha, ssig2, ground, with_grad, u_out, g_out):

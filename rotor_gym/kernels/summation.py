@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .particles import particles_on_targets
+from ._jit import PendingBlocks
+from .particles import particles_on_targets, start_particles_on_targets
 from .tree import DEFAULT_NEAR_PRECISION, DEFAULT_ORDER, DEFAULT_THETA, tree_on_targets
 
 SUMMATIONS = ("auto", "direct", "tree")
@@ -53,3 +54,18 @@ def particle_sum(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_ou
                              np.ascontiguousarray(ssig2[n_vel:]), 0, 0, np.zeros((3, m - grad_from)), g_out,
                              precision)
     return True
+
+
+def start_particle_sum(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, *, first_targets: int = 0,
+                       balance=None, precision: str = "float64", summation: str = "auto", order: int = DEFAULT_ORDER,
+                       theta: float = DEFAULT_THETA, near_precision: str = DEFAULT_NEAR_PRECISION) -> PendingBlocks:
+    """particle_sum begun (start_particles_on_targets): targets 0..first_targets-1 are done on
+    return, the rest once the returned job's finish() returns. By the tree the whole sum is
+    done on return (finish() then has nothing left to do)."""
+    m = tpos.shape[1]
+    if not uses_tree(summation, precision, m, int(n_vel)):
+        return start_particles_on_targets(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, precision,
+                                          first_targets=first_targets, balance=balance)
+    particle_sum(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, precision=precision,
+                 summation=summation, order=order, theta=theta, near_precision=near_precision)
+    return PendingBlocks(None, (), 0, 0, None)

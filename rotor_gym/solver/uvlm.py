@@ -32,7 +32,8 @@ from ..errors import SolverDivergenceError
 from ..geometry.lattice import build_local_lattice, lattice_stations, rotation_z
 from ..kernels.linalg import lu_factor, lu_solve
 from ..kernels.particles import filaments_as_particles, particles_on_targets, with_images
-from ..kernels.summation import particle_sum
+from ..kernels._jit import BlockBalance
+from ..kernels.summation import particle_sum, start_particle_sum
 from ..kernels.vectors import rigid_velocity
 from ..kernels.segments import core_code, ring_normal_influence, segments_on_points
 from ..wake.convection import (INTEGRATORS, PREDICTOR_CORRECTOR, adams_bashforth_velocity, adams_moulton_velocity,
@@ -209,6 +210,9 @@ class Simulation:
         self._influence_key = None
         self._influence_lu = None
         self.clock = PhaseClock()  # wall time per phase of step(), off unless enabled
+        # the share of the particle sum a second thread takes while this one goes on (timing
+        # only: no result depends on it)
+        self._particle_balance = BlockBalance()
         self._check_clearance(self.state)
 
     # ------------------------------------------------------------------ helpers
@@ -475,6 +479,15 @@ class Simulation:
                      precision=s.particle_precision, summation=s.particle_summation, order=s.tree_order,
                      theta=s.tree_theta, near_precision=s.tree_near_precision)
 
+    def _start_particle_sum(self, tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, first_targets):
+        """_sum_particles begun (summation.start_particle_sum): targets 0..first_targets-1
+        done on return, the others once the returned job's finish() returns."""
+        s = self.settings
+        return start_particle_sum(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out,
+                                  first_targets=first_targets, balance=self._particle_balance,
+                                  precision=s.particle_precision, summation=s.particle_summation, order=s.tree_order,
+                                  theta=s.tree_theta, near_precision=s.tree_near_precision)
+
     def _particle_velocity(self, src: Sources, targets, out):
         """Add the particles' velocity at targets (M, 3) to out."""
         if src.particle_sigma2.shape[0] == 0 or targets.shape[0] == 0:
@@ -624,52 +637,75 @@ class Simulation:
             tcore2[n_plain:] = 0.5 * core2
         u = np.zeros_like(targets)
         clock.mark("geometry and targets")
-        self._segment_velocity(targets, src.wake_segments, u, tcore2)
-        clock.mark("wake filaments on targets")
-        grad = None
-        if with_particles:
-            # one pass of the particles over every target: velocity everywhere, and at the
-            # particles the velocity gradient of particles and wake filaments (stretching)
-            spos, salpha, ssig2 = src.particle_pos, src.particle_alpha, src.particle_sigma2
-            n_vel = spos.shape[1]
-            if s.stretching != "none" and src.wake_segments is not None:
-                fpos, falpha, fs2 = self._filament_particles(src.wake_segments)
-                spos = np.ascontiguousarray(np.concatenate([spos, fpos], axis=1))
-                salpha = np.ascontiguousarray(np.concatenate([salpha, falpha], axis=1))
-                ssig2 = np.concatenate([ssig2, fs2])
-            tsig2 = np.concatenate([np.full(n_plain, -1.0), core2])
-            up = np.zeros((3, targets.shape[0]))
-            grad = np.zeros((9, n_part))
-            self._sum_particles(np.ascontiguousarray(targets.T), tsig2, spos, salpha, ssig2, n_vel, n_plain, up,
-                                grad)
-            u += up.T
-        else:
-            self._particle_velocity(src, targets[:n_plain], u[:n_plain])
-        clock.mark("particles on targets (velocity, gradient)")
+        # The particle sum is begun first: the collocation points' and segment midpoints'
+        # share now (the solve and the loads need it), the rest on a second thread while
+        # this one sums the filaments, solves and computes the loads (kernels/_jit.py,
+        # start_blocks; on one thread it is done at `finish`). Every velocity is added in
+        # the same order as in a step done in sequence (wake filaments, particles, bound
+        # filaments), so the bits do not depend on the threads.
+        n_front = n_col + n_mid
+        grad = pending = None
+        try:
+            if with_particles:
+                # one pass of the particles over every target: velocity everywhere, and at the
+                # particles the velocity gradient of particles and wake filaments (stretching)
+                spos, salpha, ssig2 = src.particle_pos, src.particle_alpha, src.particle_sigma2
+                n_vel = spos.shape[1]
+                if s.stretching != "none" and src.wake_segments is not None:
+                    fpos, falpha, fs2 = self._filament_particles(src.wake_segments)
+                    spos = np.ascontiguousarray(np.concatenate([spos, fpos], axis=1))
+                    salpha = np.ascontiguousarray(np.concatenate([salpha, falpha], axis=1))
+                    ssig2 = np.concatenate([ssig2, fs2])
+                tsig2 = np.concatenate([np.full(n_plain, -1.0), core2])
+                up = np.zeros((3, targets.shape[0]))
+                grad = np.zeros((9, n_part))
+                pending = self._start_particle_sum(np.ascontiguousarray(targets.T), tsig2, spos, salpha, ssig2, n_vel,
+                                                   n_plain, up, grad, n_front)
+                clock.mark("particles on targets (velocity, gradient)")
+            self._segment_velocity(targets, src.wake_segments, u, tcore2)
+            clock.mark("wake filaments on targets")
+            if with_particles:
+                u[:n_front] += up[:, :n_front].T
+            else:
+                self._particle_velocity(src, targets[:n_plain], u[:n_plain])
+            clock.mark("particles on targets (velocity, gradient)")
 
-        # --- 2. solve
-        rel = u[:n_col] + st.freestream - self.blade_velocity(st, col)
-        rhs = -np.einsum("ij,ij->i", rel, nrm)
-        lu, piv = self._influence(st)
-        gamma = lu_solve(lu, piv, np.ascontiguousarray(rhs)).reshape(nw, self.nc, self.ns)
-        if not np.all(np.isfinite(gamma)):
-            raise SolverDivergenceError(n, "bound circulation is not finite")
-        if self.symmetric:
-            gamma = np.concatenate((gamma,) * self.nb)
-        solved = st.replace(gamma=gamma, gamma_prev=st.gamma if n > 0 else np.zeros_like(gamma))
-        clock.mark("influence matrix and solve")
-        bound = (x1b, x2b, self._bound_circulation(gamma))
-        self._segment_velocity(targets[n_col:], bound, u[n_col:], tcore2[n_col:])
+            # --- 2. solve
+            rel = u[:n_col] + st.freestream - self.blade_velocity(st, col)
+            rhs = -np.einsum("ij,ij->i", rel, nrm)
+            lu, piv = self._influence(st)
+            gamma = lu_solve(lu, piv, np.ascontiguousarray(rhs)).reshape(nw, self.nc, self.ns)
+            if not np.all(np.isfinite(gamma)):
+                raise SolverDivergenceError(n, "bound circulation is not finite")
+            if self.symmetric:
+                gamma = np.concatenate((gamma,) * self.nb)
+            solved = st.replace(gamma=gamma, gamma_prev=st.gamma if n > 0 else np.zeros_like(gamma))
+            clock.mark("influence matrix and solve")
+            bound = (x1b, x2b, self._bound_circulation(gamma))
+            self._segment_velocity(targets[n_col:n_front], bound, u[n_col:n_front], tcore2[n_col:n_front])
+            clock.mark("bound filaments on targets")
+
+            # --- 3. loads
+            loads = blade_loads(self, solved, geo, bound, u[n_col:n_front])
+            clock.mark("loads")
+            bound_as_particles = None
+            if grad is not None and s.stretching != "none":
+                bound_as_particles = self._filament_particles(bound)
+                clock.mark("filaments in the stretching gradient")
+            if pending is not None:
+                pending.finish()
+                u[n_front:] += up[:, n_front:].T
+            clock.mark("particles on targets (velocity, gradient)")
+        finally:
+            if pending is not None:
+                pending.finish()  # after an error too: no worker outlives the step
+        self._segment_velocity(targets[n_front:], bound, u[n_front:], tcore2[n_front:])
         clock.mark("bound filaments on targets")
 
-        # --- 3. loads
-        loads = blade_loads(self, solved, geo, bound, u[n_col:n_col + n_mid])
-        clock.mark("loads")
-
         # --- 4. convection and stretching
-        if grad is not None and s.stretching != "none":
+        if bound_as_particles is not None:
             # the bound filaments' share of the stretching gradient, now that they are known
-            fpos, falpha, fs2 = self._filament_particles(bound)
+            fpos, falpha, fs2 = bound_as_particles
             particles_on_targets(st.p_pos, core2, fpos, falpha, fs2, 0, 0, np.zeros((3, n_part)), grad,
                                  s.particle_precision)
         clock.mark("filaments in the stretching gradient")

@@ -205,3 +205,63 @@ def test_each_target_gets_the_same_bits_whatever_its_block_thread_or_lane(monkey
         u1, g1 = field(pos[:, i:i + 1], s2[i:i + 1], 1)
         np.testing.assert_array_equal(u1[:, 0], u[:, i])
         np.testing.assert_array_equal(g1[:, 0], g[:, i])
+
+
+@pytest.mark.parametrize("first_targets", [0, 1, 64, 130, 251])
+def test_a_sum_begun_on_a_second_thread_gives_the_bits_of_one_done_at_once(monkeypatch, first_targets):
+    """start_particles_on_targets: the first targets' share is done on return, the rest
+    when finish() returns, on this thread or a worker, with any share to the worker; the
+    outputs are particles_on_targets' to the bit, and no job is left in flight."""
+    from rotor_gym.kernels import _jit
+    from rotor_gym.kernels.particles import _BLOCKS, start_particles_on_targets
+
+    monkeypatch.setattr(_jit, "_threads", None)
+    n = 251
+    pos, alpha, sigma = _random_particles(n, seed=5)
+    pos, alpha = np.ascontiguousarray(pos), np.ascontiguousarray(alpha)
+    ts2 = np.where(np.arange(n) < 40, -1.0, sigma**2)  # 40 plain points, then particles
+    u = np.zeros((3, n))
+    g = np.zeros((9, n - 40))
+    particles_on_targets(pos, ts2, pos, alpha, sigma**2, n - 10, 40, u, g, "float32")
+    n_blocks = -(-n // _BLOCKS["float32"])
+    for threads in (1, 2):
+        for fraction in (0.0, 0.5, 1.0):
+            _jit.set_threads(threads)
+            balance = _jit.BlockBalance()
+            balance.fraction = fraction
+            ub = np.zeros((3, n))
+            gb = np.zeros((9, n - 40))
+            job = start_particles_on_targets(pos, ts2, pos, alpha, sigma**2, n - 10, 40, ub, gb, "float32",
+                                             first_targets=first_targets, balance=balance)
+            first = min(n_blocks, -(-first_targets // _BLOCKS["float32"])) * _BLOCKS["float32"]
+            np.testing.assert_array_equal(ub[:, :first_targets], u[:, :first_targets])
+            job.finish()
+            assert _jit._in_flight == 0
+            np.testing.assert_array_equal(ub, u)
+            np.testing.assert_array_equal(gb, g)
+            if threads == 2 and first < n:
+                assert 0.0 < balance.fraction <= 1.0  # learned from the times
+
+
+def test_a_begun_sum_waits_for_its_worker_after_an_error(monkeypatch):
+    """An error on the calling thread between start and finish (a diverging solve) still
+    waits for the worker in finish(), so the next call may use the threads again."""
+    from rotor_gym.kernels import _jit
+    from rotor_gym.kernels.particles import start_particles_on_targets
+
+    monkeypatch.setattr(_jit, "_threads", 2)
+    n = 400
+    pos, alpha, sigma = _random_particles(n, seed=6)
+    u = np.zeros((3, n))
+    g = np.zeros((9, n))
+    with pytest.raises(ZeroDivisionError):
+        job = start_particles_on_targets(np.ascontiguousarray(pos), sigma**2, np.ascontiguousarray(pos),
+                                         np.ascontiguousarray(alpha), sigma**2, n, 0, u, g,
+                                         balance=_jit.BlockBalance())
+        try:
+            assert _jit._in_flight == 1
+            1 / 0
+        finally:
+            job.finish()
+    assert _jit._in_flight == 0
+    assert np.all(np.isfinite(u)) and np.any(u != 0.0)

@@ -100,8 +100,10 @@ def _states_equal(a, b) -> bool:
 
 
 def test_the_step_changes_the_state_and_nothing_else():
-    """step() replaces sim.state and fills caches; every other attribute is configuration."""
-    caches = {"_lattice_cache", "_influence_key", "_influence_lu", "clock"}
+    """step() replaces sim.state and fills caches; every other attribute is configuration
+    (the particle sum's thread balance is timing: no result depends on it, as
+    test_a_step_on_two_threads_gives_the_bits_of_one checks)."""
+    caches = {"_lattice_cache", "_influence_key", "_influence_lu", "clock", "_particle_balance"}
     sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP, height_over_R=1.5)
     for _ in range(14):
         sim.step()
@@ -166,3 +168,41 @@ def test_the_loads_are_means_over_the_averaging_window():
     assert res.CT_last_rev_variation == pytest.approx((last.max() - last.min()) / last.mean(), rel=1e-14)
     with pytest.raises(ValueError, match="average_revolutions"):
         sim.run(1.0, average_revolutions=2.0)
+
+
+def test_a_step_on_two_threads_gives_the_bits_of_one(monkeypatch):
+    """The step begins the particle sum on a second thread and goes on with the filaments,
+    the solve and the loads (kernels/_jit.py, start_blocks): the trajectory is the one a
+    single thread computes, to the bit, and the second thread was used."""
+    from rotor_gym.fidelity import preset
+    from rotor_gym.kernels import _jit
+
+    monkeypatch.setattr(_jit, "_threads", None)
+    runs = {}
+    for threads in (1, 2):
+        _jit.set_threads(threads)
+        sim = Simulation(get_rotor("caradonna-tung"), 8.0, preset("fast"), height_over_R=1.0)
+        loads = [sim.step().thrust_n for _ in range(48)]
+        assert sim.n_particles > 200  # more targets than the first block of the sum
+        runs[threads] = (loads, sim.state, sim._particle_balance.fraction)
+    (l1, s1, f1), (l2, s2, f2) = runs[1], runs[2]
+    assert l1 == l2
+    for name in s1.names():
+        a, b = getattr(s1, name), getattr(s2, name)
+        assert np.array_equal(a, b), name
+    assert f1 == 0.5 and f2 != 0.5  # learned only where a worker ran
+
+
+def test_a_step_that_fails_on_two_threads_leaves_no_worker_running(monkeypatch):
+    from rotor_gym.kernels import _jit
+
+    monkeypatch.setattr(_jit, "_threads", 2)
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP)
+    for _ in range(6):
+        sim.step()
+    alpha = sim.p_alpha.copy()
+    alpha[0, 0] = np.nan
+    sim.restore(sim.state.replace(p_alpha=alpha))
+    with pytest.raises(SolverDivergenceError):
+        sim.step()
+    assert _jit._in_flight == 0

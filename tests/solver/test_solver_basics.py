@@ -32,13 +32,19 @@ def test_fixed_surface_needs_a_time_step():
         Simulation(FixedWing(span_m=4, chord_m=1), 2.0)
 
 
-def test_non_finite_state_raises_divergence_error_naming_the_step():
+def _with_a_nan_strength(steps):
+    """A CHEAP simulation after `steps` steps with one particle's strength made NaN."""
     sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP)
-    for _ in range(5):
+    for _ in range(steps):
         sim.step()
     alpha = sim.p_alpha.copy()
     alpha[0, 0] = np.nan
     sim.restore(sim.state.replace(p_alpha=alpha))
+    return sim
+
+
+def test_non_finite_state_raises_divergence_error_naming_the_step():
+    sim = _with_a_nan_strength(5)
     with pytest.raises(SolverDivergenceError, match="step 5") as info:
         sim.step()
     assert info.value.step == 5
@@ -197,12 +203,10 @@ def test_a_step_that_fails_on_two_threads_leaves_no_worker_running(monkeypatch):
     from rotor_gym.kernels import _jit
 
     monkeypatch.setattr(_jit, "_threads", 2)
-    sim = Simulation(get_rotor("caradonna-tung"), 8.0, CHEAP)
-    for _ in range(6):
-        sim.step()
-    alpha = sim.p_alpha.copy()
-    alpha[0, 0] = np.nan
-    sim.restore(sim.state.replace(p_alpha=alpha))
+    sim = _with_a_nan_strength(30)
+    assert sim.n_particles > 100  # more targets than the sum's first block: a worker is used
+    before = sim._particle_balance.fraction
     with pytest.raises(SolverDivergenceError):
         sim.step()
     assert _jit._in_flight == 0
+    assert sim._particle_balance.fraction != before  # the worker ran in the failed step, and was waited for

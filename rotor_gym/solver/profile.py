@@ -1,5 +1,8 @@
 """Where a solver step spends its time: wall time per phase, and the part of it spent
-inside the compiled kernels (the rest is Python and small numpy operations).
+inside the compiled kernels on the calling thread or waiting for a worker thread's share
+of one (the rest is Python and small numpy operations). The particle sum runs partly on a
+worker while the step goes on (kernels/_jit.start_blocks): its phase holds the calling
+thread's share and its wait, and the worker's time overlaps other phases.
 
 Off by default, and then a few attribute look-ups a step; `rotor-gym bench` turns it on.
 """

@@ -200,10 +200,13 @@ class PendingBlocks:
         self._future = None
         self._split = lo
         threads = n_threads()
-        if balance is not None and threads > 1 and hi > lo and not _in_flight:
+        use_worker = False
+        if balance is not None and threads > 1 and hi > lo:
+            with _lock:  # one job at a time on the worker threads
+                use_worker = not _in_flight
+                _in_flight += use_worker
+        if use_worker:
             split = lo + balance.worker_blocks(hi - lo)
-            with _lock:
-                _in_flight += 1
             try:
                 self._future = _executor(threads).submit(_timed_call, compiled, args, lo, split)
             except BaseException:

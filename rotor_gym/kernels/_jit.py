@@ -14,7 +14,7 @@ amplified that into C_T differences of several percent within three revolutions.
 serial kernels give the same bits compiled or cached (tests/kernels/test_jit.py).
 
 `start_blocks` overlaps a kernel with the caller's own work: a first share of the blocks
-runs on a worker thread while the calling thread goes on (Python and other kernels), and
+runs on the worker threads while the calling thread goes on (Python and other kernels), and
 the calling thread computes the rest when it needs the result (`PendingBlocks.finish`). The
 share is learned from the times measured (`BlockBalance`), so it changes from call to call,
 but no result depends on it: each block is the same computation on whichever thread.
@@ -22,11 +22,12 @@ but no result depends on it: each block is the same computation on whichever thr
 
 from __future__ import annotations
 
+import math
 import os
 import threading
 import time
 import types
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 
 from numba import njit
 
@@ -162,24 +163,26 @@ def run_blocks(compiled, n_items: int, work: int, *args, block: int = BLOCK, chu
 
 
 class BlockBalance:
-    """How many of a start_blocks job's blocks the worker thread takes, learned from the
-    last jobs' times so that the worker finishes when the calling thread, after its own
-    work, finishes the rest: with c the worker's time per block and P the caller's time
-    between start and finish, the worker takes (N + P/c)/2 of the N blocks. Keep one per
-    call site (the caller's work differs between sites)."""
+    """How many of a start_blocks job's N blocks its W worker threads take, learned from the
+    last jobs' times so that the workers finish when the calling thread, after its own
+    work, finishes the rest: with c a worker's time per block and P the caller's time
+    between start and finish, they take w = (N + P/c) W/(W + 1) of them (w/W each). Keep
+    one per call site (the caller's work differs between sites)."""
 
     def __init__(self, smoothing: float = 0.3):
         self.smoothing = smoothing
-        self.fraction = 0.5  # of the blocks, to the worker
+        self.fraction = 0.5  # of the blocks, to the workers
 
     def worker_blocks(self, n_blocks: int) -> int:
         return min(n_blocks, max(1, int(round(self.fraction * n_blocks))))
 
-    def update(self, n_blocks: int, worker_blocks: int, worker_s: float, caller_s: float) -> None:
+    def update(self, n_blocks: int, worker_blocks: int, n_workers: int, worker_s: float, caller_s: float) -> None:
+        """Learn from a job: the slowest worker took worker_s for its share of worker_blocks
+        blocks split among n_workers."""
         if worker_blocks <= 0 or worker_s <= 0.0:
             return
-        per_block = worker_s / worker_blocks
-        ideal = min(1.0, (n_blocks + caller_s / per_block) / (2.0 * n_blocks))
+        per_block = worker_s / math.ceil(worker_blocks / n_workers)
+        ideal = min(1.0, (n_blocks + caller_s / per_block) * n_workers / ((n_workers + 1) * n_blocks))
         self.fraction += self.smoothing * (ideal - self.fraction)
 
 
@@ -191,25 +194,31 @@ def _timed_call(compiled, args, lo, hi):
 
 class PendingBlocks:
     """compiled(*args, lo, hi) over blocks [lo, hi), begun by start_blocks: a first share on
-    a worker thread, the rest on the calling thread in finish(). Until finish() returns, the
-    outputs are being written and must not be read."""
+    the worker threads (all but the calling one of n_threads()), the rest on the calling
+    thread in finish(). Until finish() returns, the outputs are being written and must not
+    be read."""
 
     def __init__(self, compiled, args, lo: int, hi: int, balance: BlockBalance | None):
         global _in_flight
         self._compiled, self._args, self._lo, self._hi, self._balance = compiled, args, lo, hi, balance
-        self._future = None
+        self._futures = []
         self._split = lo
         threads = n_threads()
-        use_worker = False
+        use_workers = False
         if balance is not None and threads > 1 and hi > lo:
             with _lock:  # one job at a time on the worker threads
-                use_worker = not _in_flight
-                _in_flight += use_worker
-        if use_worker:
+                use_workers = not _in_flight
+                _in_flight += use_workers
+        if use_workers:
             split = lo + balance.worker_blocks(hi - lo)
+            n_workers = min(threads - 1, split - lo)
+            bounds = [lo + (split - lo) * k // n_workers for k in range(n_workers + 1)]
             try:
-                self._future = _executor(threads).submit(_timed_call, compiled, args, lo, split)
+                pool = _executor(threads)
+                for k in range(n_workers):
+                    self._futures.append(pool.submit(_timed_call, compiled, args, bounds[k], bounds[k + 1]))
             except BaseException:
+                wait(self._futures)
                 with _lock:
                     _in_flight -= 1
                 raise
@@ -218,7 +227,7 @@ class PendingBlocks:
         self._done = False
 
     def finish(self) -> None:
-        """Compute the blocks left to this thread and wait for the worker's (also after an
+        """Compute the blocks left to this thread and wait for the workers' (also after an
         error on the calling thread, so that no worker outlives its job)."""
         global _in_flight
         if self._done:
@@ -229,24 +238,26 @@ class PendingBlocks:
             if self._split < self._hi:
                 self._compiled(*self._args, self._split, self._hi)
         finally:
-            if self._future is not None:
+            if self._futures:
                 try:
-                    worker_s = self._future.result()
+                    wait(self._futures)
                 finally:
                     with _lock:
                         _in_flight -= 1
         if kernel_clock.enabled:
             kernel_clock.seconds += time.perf_counter() - t_call
-        if self._future is not None:
-            self._balance.update(self._hi - self._lo, self._split - self._lo, worker_s, t_call - self._started)
+        if self._futures:
+            worker_s = max(f.result() for f in self._futures)  # raises a worker's error
+            self._balance.update(self._hi - self._lo, self._split - self._lo, len(self._futures), worker_s,
+                                 t_call - self._started)
 
 
 def start_blocks(compiled, n_items: int, *args, block: int = BLOCK, first_items: int = 0,
                  balance: BlockBalance | None = None) -> PendingBlocks:
     """Begin compiled(*args, lo, hi) over the blocks of n_items items: the blocks holding
     items 0..first_items-1 now, on this thread (their results can be read on return), the
-    others begun on a worker thread when more than one thread is allowed and a balance is
-    given, and finished by the returned job's finish(). On one thread everything but the
+    others begun on the worker threads when more than one thread is allowed and a balance
+    is given, and finished by the returned job's finish(). On one thread everything but the
     first blocks is done in finish()."""
     n_blocks = (n_items + block - 1) // block
     first = min(n_blocks, (first_items + block - 1) // block)

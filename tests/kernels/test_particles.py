@@ -224,7 +224,7 @@ def test_a_sum_begun_on_a_second_thread_gives_the_bits_of_one_done_at_once(monke
     g = np.zeros((9, n - 40))
     particles_on_targets(pos, ts2, pos, alpha, sigma**2, n - 10, 40, u, g, "float32")
     n_blocks = -(-n // _BLOCKS["float32"])
-    for threads in (1, 2):
+    for threads in (1, 2, 3):  # no worker, one, two
         for fraction in (0.0, 0.5, 1.0):
             _jit.set_threads(threads)
             balance = _jit.BlockBalance()
@@ -239,7 +239,7 @@ def test_a_sum_begun_on_a_second_thread_gives_the_bits_of_one_done_at_once(monke
             assert _jit._in_flight == 0
             np.testing.assert_array_equal(ub, u)
             np.testing.assert_array_equal(gb, g)
-            if threads == 2 and first < n:
+            if threads > 1 and first < n:
                 assert 0.0 < balance.fraction <= 1.0  # learned from the times
 
 

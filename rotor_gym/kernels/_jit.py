@@ -226,6 +226,11 @@ class PendingBlocks:
         self._started = time.perf_counter()
         self._done = False
 
+    @property
+    def overlapped(self) -> bool:
+        """Whether worker threads run a share of the job (else finish() does it all here)."""
+        return bool(self._futures)
+
     def finish(self) -> None:
         """Compute the blocks left to this thread and wait for the workers' (also after an
         error on the calling thread, so that no worker outlives its job)."""

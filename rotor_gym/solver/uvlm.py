@@ -638,11 +638,11 @@ class Simulation:
         u = np.zeros_like(targets)
         clock.mark("geometry and targets")
         # The particle sum is begun first: the collocation points' and segment midpoints'
-        # share now (the solve and the loads need it), the rest on a second thread while
+        # share now (the solve and the loads need it), the rest on the other threads while
         # this one sums the filaments, solves and computes the loads (kernels/_jit.py,
-        # start_blocks; on one thread it is done at `finish`). Every velocity is added in
-        # the same order as in a step done in sequence (wake filaments, particles, bound
-        # filaments), so the bits do not depend on the threads.
+        # start_blocks; on one thread the rest is done after the solve). Every velocity is
+        # added in the same order as in a step done in sequence (wake filaments, particles,
+        # bound filaments), so the bits do not depend on the threads.
         n_front = n_col + n_mid
         grad = pending = None
         try:
@@ -682,7 +682,16 @@ class Simulation:
             solved = st.replace(gamma=gamma, gamma_prev=st.gamma if n > 0 else np.zeros_like(gamma))
             clock.mark("influence matrix and solve")
             bound = (x1b, x2b, self._bound_circulation(gamma))
-            self._segment_velocity(targets[n_col:n_front], bound, u[n_col:n_front], tcore2[n_col:n_front])
+            # The bound filaments' velocity at the midpoints now (the loads need it), at the
+            # other targets once the particle sum is done; with no worker beside this thread the
+            # sum is finished first and every target takes them in one call.
+            overlapped = pending is not None and pending.overlapped
+            if pending is not None and not overlapped:
+                pending.finish()
+                u[n_front:] += up[:, n_front:].T
+                clock.mark("particles on targets (velocity, gradient)")
+            late = n_front if overlapped else targets.shape[0]
+            self._segment_velocity(targets[n_col:late], bound, u[n_col:late], tcore2[n_col:late])
             clock.mark("bound filaments on targets")
 
             # --- 3. loads
@@ -692,15 +701,16 @@ class Simulation:
             if grad is not None and s.stretching != "none":
                 bound_as_particles = self._filament_particles(bound)
                 clock.mark("filaments in the stretching gradient")
-            if pending is not None:
+            if overlapped:
                 pending.finish()
                 u[n_front:] += up[:, n_front:].T
-            clock.mark("particles on targets (velocity, gradient)")
+                clock.mark("particles on targets (velocity, gradient)")
         finally:
             if pending is not None:
                 pending.finish()  # after an error too: no worker outlives the step
-        self._segment_velocity(targets[n_front:], bound, u[n_front:], tcore2[n_front:])
-        clock.mark("bound filaments on targets")
+        if late < targets.shape[0]:
+            self._segment_velocity(targets[late:], bound, u[late:], tcore2[late:])
+            clock.mark("bound filaments on targets")
 
         # --- 4. convection and stretching
         if bound_as_particles is not None:

@@ -210,7 +210,7 @@ class Simulation:
         self._influence_key = None
         self._influence_lu = None
         self.clock = PhaseClock()  # wall time per phase of step(), off unless enabled
-        # the share of the particle sum a second thread takes while this one goes on (timing
+        # the share of the particle sum the other threads take while this one goes on (timing
         # only: no result depends on it)
         self._particle_balance = BlockBalance()
         self._check_clearance(self.state)

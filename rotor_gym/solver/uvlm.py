@@ -472,21 +472,22 @@ class Simulation:
             return with_images(pos, alpha, s2)
         return pos, np.ascontiguousarray(alpha), s2
 
+    def _summation_options(self) -> dict:
+        """The settings' choice of how the particle sums are done (kernels/summation.py)."""
+        s = self.settings
+        return dict(precision=s.particle_precision, summation=s.particle_summation, order=s.tree_order,
+                    theta=s.tree_theta, near_precision=s.tree_near_precision)
+
     def _sum_particles(self, tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out):
         """particles_on_targets, direct or by the tree as the settings choose (kernels/summation.py)."""
-        s = self.settings
-        particle_sum(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out,
-                     precision=s.particle_precision, summation=s.particle_summation, order=s.tree_order,
-                     theta=s.tree_theta, near_precision=s.tree_near_precision)
+        particle_sum(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, **self._summation_options())
 
     def _start_particle_sum(self, tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out, first_targets):
         """_sum_particles begun (summation.start_particle_sum): targets 0..first_targets-1
         done on return, the others once the returned job's finish() returns."""
-        s = self.settings
         return start_particle_sum(tpos, tsig2, spos, salpha, ssig2, n_vel, grad_from, u_out, g_out,
                                   first_targets=first_targets, balance=self._particle_balance,
-                                  precision=s.particle_precision, summation=s.particle_summation, order=s.tree_order,
-                                  theta=s.tree_theta, near_precision=s.tree_near_precision)
+                                  **self._summation_options())
 
     def _particle_velocity(self, src: Sources, targets, out):
         """Add the particles' velocity at targets (M, 3) to out."""

@@ -41,20 +41,29 @@ def _relaxation_of_one_step(fraction: float, dpsi_deg: float) -> float:
     return 1.0 - (1.0 - fraction) ** (10.0 / dpsi_deg)
 
 
+# The presets' wake cores and stretching are their own, fixed here rather than taken from
+# the solver's defaults: the bound filaments' core without growth, and the stretching with
+# each particle's own term, the settings they were chosen and measured with. The solver's
+# defaults are a core of 0.05 c grown with age, without the own term (solver/settings.py);
+# the presets are measured against them (docs/fidelity.md).
+_PRESET_WAKE = dict(wake_core_over_chord=None, core_growth=False, stretching_own_term=True)
+
 FIDELITIES = {
     "fast": SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
                            max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=2.0,
-                           particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0)),
+                           particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0),
+                           **_PRESET_WAKE),
     "default": SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
                               max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=3.0,
-                              particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0)),
+                              particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0),
+                              **_PRESET_WAKE),
     "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,
-                           particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 20.0)),
+                           particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 20.0), **_PRESET_WAKE),
     # the "fast" preset before the presets were measured (a 2-revolution wake), kept as the
     # example of what a short wake loses (the PPO policies of before were trained on it)
     "short-wake": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,
                                  max_wake_age_revs=2.0, wake_fade_revs=0.5,
-                                 relaxation=_relaxation_of_one_step(0.3, 30.0)),
+                                 relaxation=_relaxation_of_one_step(0.3, 30.0), **_PRESET_WAKE),
 }
 
 

@@ -38,25 +38,33 @@ class SolverSettings:
         over the whole wake age (max_wake_age_revs; the oldest rows fade over
         wake_fade_revs and are dropped), convected at its nodes, with images in ground
         effect; no particles.
-    wake_core_over_chord = None, core_growth = None, core_growth_a1 = 1e-4
+    wake_core_over_chord = 0.05, core_growth = True, core_growth_a1 = 1e-4
         Initial core radius of the wake's filaments (buffer rings; with the panel wake the
         whole wake) over the blade's tip chord, and its growth with wake age zeta (Squire;
         Bhagwat & Leishman; physics.md sec. 2): r_c = sqrt(r_c0^2 + 4 alpha delta nu zeta/Omega),
         alpha = 1.25643, delta = 1 + a1 |Gamma|/nu with each filament's circulation, nu of
-        sea-level air. None for the core: the bound filaments' regularisation core
-        (ring_core_fraction). Whatever the wake's core, the wake's spanwise filament at the
-        trailing edge keeps the bound core: it lies on the bound trailing-edge filament and
-        cancels it where the circulation does not change, at the last panel's collocation
-        points too (with its own core of 0.05-0.1 c, a steady wing's lift slope fell by
-        2-57 %; tests/solver/test_fixed_wing.py). core_growth
-        None: on in the panel wake, off in the vorton wake; True in the vorton wake grows
-        the buffer's filaments and the particles' cores: a particle's core is its spacing
-        core sigma grown by the same law, sigma^2 + 4 alpha delta nu t, t its age, with the
-        circulation of the filament piece it stands for, overlap |alpha| / sigma
-        (tests/wake/test_cores.py). a1 = 1e-4 is the order the thesis (after Leishman et al. 2002) and
-        physics.md give; for the Caradonna-Tung rotor at 8 deg it grows the tip vortex's
-        core to 4.5 % of the chord in one revolution (measured on the panel wake), within
-        the 3-10 % quoted for measured tip vortices.
+        sea-level air. 0.05 c is the lower end of the 3-10 % of the chord quoted for
+        measured tip-vortex cores, and a length of the flow, not of the lattice: with the
+        bound filaments' regularisation core instead (None: ring_core_fraction of the
+        narrowest panel, which halves when the strips are doubled) doubling the strips
+        moved the 20-revolution C_T by +2.5 / +3.2 / +1.9 % at 5 / 8 / 12 deg, with 0.05 c
+        and growth by -1.2 / +0.4 / -1.4 % (docs/wake.md, "What moves with the strips").
+        Whatever the wake's core, the wake's spanwise filament at the trailing edge keeps
+        the bound core: it lies on the bound trailing-edge filament and cancels it where
+        the circulation does not change, at the last panel's collocation points too (with
+        its own core of 0.05-0.1 c, a steady wing's lift slope fell by 2-57 %;
+        tests/solver/test_fixed_wing.py). core_growth True grows the buffer's filaments and
+        the particles' cores: a particle's core is its spacing core sigma grown by the same
+        law, sigma^2 + 4 alpha delta nu t, t its age, with the circulation of the filament
+        piece it stands for, overlap |alpha| / sigma (tests/wake/test_cores.py); without it
+        Delta psi = 5 deg diverged late at every collective, with it halving Delta psi
+        moves C_T by +0.7 / +0.85 % at 8 / 12 deg and -3.9 % at 5 deg, where the tip
+        strip's particle cores follow the step (docs/wake.md, "The 5 deg time-step gap").
+        None: on in the panel wake, off in the vorton wake. a1 = 1e-4 is the order the
+        thesis (after Leishman et al. 2002) and physics.md give; for the Caradonna-Tung
+        rotor at 8 deg it grows the tip vortex's core to 4.5 % of the chord in one
+        revolution (measured on the panel wake), within the 3-10 % quoted for measured tip
+        vortices.
     buffer_wake_age_deg = 20
         The newest wake rows stay vortex rings (filaments) for this wake age before turning
         into particles: the near wake that sets the tip loss stays a sharp sheet, and at
@@ -90,12 +98,16 @@ class SolverSettings:
         rotation. Its change of the total strength of a free particle set is of second
         order in dt (test), and first order where the particles fade with age (faded
         sources break the pairwise antisymmetry). The gradient includes each particle's
-        own term, which damps the increment across its strength (docs/wake.md).
-    stretching_own_term = True
+        own term only with stretching_own_term (below).
+    stretching_own_term = False
         Whether the Cayley map's matrix keeps each particle's own term, -q(0)/(4 pi)
         eps.alpha, a rotation about its strength that adds nothing to the explicit rate;
-        False is the consistent discretisation (the other particles' and the filaments'
-        gradient only). The relaxation's local vorticity keeps the own term either way.
+        False, the default, is the consistent discretisation (the other particles' and the
+        filaments' gradient only). With the bound core and no growth (the defaults before)
+        the 8 deg run without it diverged at step 712, which the own term's damping hid;
+        with the wake's core of 0.05 c grown with age it runs, and the 20-revolution C_T
+        at 5 / 8 / 12 deg is within 0.15 % of the runs with it (docs/wake.md). The
+        relaxation's local vorticity keeps the own term either way.
     relaxation = 0.3
         Pedrizzetti relaxation of each strength towards the local vorticity, as the
         fraction per 10 deg of rotation: 1 - 0.7^(dpsi/10 deg) per step (0.3 at 10 deg,
@@ -168,8 +180,8 @@ class SolverSettings:
     spanwise_spacing: str = "cosine"
     dpsi_deg: float = 10.0
     wake_model: str = "vorton"
-    wake_core_over_chord: float | None = None
-    core_growth: bool | None = None
+    wake_core_over_chord: float | None = 0.05
+    core_growth: bool | None = True
     core_growth_a1: float = 1e-4
     buffer_wake_age_deg: float = 20.0
     buffer_rows: int | None = None
@@ -179,7 +191,7 @@ class SolverSettings:
     ring_core_model: str = "vatistas"
     integrator: str = "euler"
     stretching: str = "transposed"
-    stretching_own_term: bool = True
+    stretching_own_term: bool = False
     relaxation: float = 0.3
     relaxation_scheme: str = "projection"
     free_wake: bool = True

@@ -35,12 +35,13 @@ def test_the_panel_wake_keeps_rings_up_to_its_age_and_no_particles():
     unfaded.restore(sim.snapshot())
     segs0 = unfaded._wake_segments(unfaded.state, unfaded.blade_geometry()["ring_nodes"][:1, -1])
     assert np.all(np.isfinite(segs[2])) and np.sum(np.abs(segs[2])) < np.sum(np.abs(segs0[2]))
-    # the cores grow with age: the trailing edge's spanwise segments keep the bound core (here
-    # also the initial wake core), the oldest row's are grown by Squire's law with the
-    # segment's own circulation
+    # the cores grow with age: the trailing edge's spanwise segments keep the bound core (not
+    # the wake's initial core of 0.05 c), the oldest row's are the wake's core grown by
+    # Squire's law with the segment's own circulation
     rc, g = segs[3], segs[2]
     nsw = sim.nsw
-    assert np.all(rc[:nsw] == sim.ring_core_m) and sim.ring_core_m == sim.wake_core_m
+    assert sim.wake_core_m == pytest.approx(0.05 * 0.1905) and sim.ring_core_m != sim.wake_core_m
+    assert np.all(rc[:nsw] == sim.ring_core_m)
     oldest = slice(n_rev * nsw, (n_rev + 1) * nsw)  # spanwise segments of the last node row
     expected = grown_core(sim.wake_core_m, n_rev * sim.dt, g[oldest], sim.settings.core_growth_a1)
     np.testing.assert_allclose(rc[oldest], expected, rtol=1e-14)
@@ -64,7 +65,9 @@ def test_core_growth_without_eddy_viscosity_is_the_lamb_oseen_vortex():
 
 def test_panel_wake_core_settings_are_checked_and_resolved():
     assert SolverSettings(wake_model="panel").resolved_core_growth()
-    assert not SolverSettings().resolved_core_growth()  # the vorton buffer: no growth by default
+    assert SolverSettings().resolved_core_growth()  # the vorton wake grows its cores by default
+    assert not SolverSettings(core_growth=None).resolved_core_growth()  # None: only the panel wake's
+    assert SolverSettings(wake_model="panel", core_growth=None).resolved_core_growth()
     assert not SolverSettings(wake_model="panel", core_growth=False).resolved_core_growth()
     assert SolverSettings(core_growth=True).resolved_core_growth()
     assert SolverSettings(wake_model="panel", max_wake_age_revs=2.0, dpsi_deg=10.0).resolved_buffer_rows() == 72
@@ -83,10 +86,9 @@ def test_panel_wake_core_settings_are_checked_and_resolved():
 def test_the_panel_and_vorton_wakes_carry_the_same_near_wake():
     """Within the vorton wake's buffer both wakes are the same rings: after three steps
     their buffer nodes agree to round-off when both use the same, ungrown, filament core."""
-    base = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, buffer_rows=3)
+    base = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, buffer_rows=3, core_growth=False)
     vorton = Simulation(get_rotor("caradonna-tung"), 8.0, base)
-    panel = Simulation(get_rotor("caradonna-tung"), 8.0, base.with_(wake_model="panel", buffer_rows=None,
-                                                                    core_growth=False))
+    panel = Simulation(get_rotor("caradonna-tung"), 8.0, base.with_(wake_model="panel", buffer_rows=None))
     for _ in range(3):
         vorton.step()
         panel.step()

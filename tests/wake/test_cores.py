@@ -23,7 +23,7 @@ def test_the_solver_s_particle_cores_grow_with_their_age():
     """With core_growth on in the vorton wake and no eddy viscosity (a1 = 0), every
     particle's core as a source of the step is sigma^2 + 4 alpha nu (its age), alpha =
     1.25643 (Lamb-Oseen); without growth it is its spacing core."""
-    base = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, buffer_rows=2)
+    base = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, buffer_rows=2, core_growth=False)
     sim = Simulation(get_rotor("caradonna-tung"), 8.0, base.with_(core_growth=True, core_growth_a1=0.0))
     plain = Simulation(get_rotor("caradonna-tung"), 8.0, base)
     for _ in range(20):

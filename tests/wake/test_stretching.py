@@ -242,7 +242,7 @@ def test_the_solver_leaves_its_particles_own_terms_out_of_the_stretching_when_to
         return real(alpha, grad, *args, own_gradient=own_gradient, **kw)
 
     monkeypatch.setattr(uvlm, "stretch_and_relax", spy)
-    settings = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_wake_age_revs=8.0)
+    settings = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_wake_age_revs=8.0, core_growth=False)
     runs = {}
     for own_term in (True, False):
         seen.clear()

@@ -35,7 +35,7 @@ def _settings_from_args(args):
     if getattr(args, "core", None):
         kw["ring_core_model"] = args.core
     if getattr(args, "core_size", None) is not None:
-        kw["wake_core_over_chord"] = args.core_size
+        kw["wake_core_over_chord"] = None if args.core_size == "bound" else args.core_size
     if getattr(args, "wake_age", None) is not None:
         kw["max_wake_age_revs"] = args.wake_age
     if getattr(args, "core_growth", None) is not None:
@@ -43,6 +43,16 @@ def _settings_from_args(args):
     if getattr(args, "relaxation_scheme", None):
         kw["relaxation_scheme"] = args.relaxation_scheme
     return SolverSettings(**kw)
+
+
+def _core_size(text: str):
+    """--core-size: 'bound' or a number (checked against its range by SolverSettings)."""
+    if text == "bound":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number or 'bound', got {text!r}") from None
 
 
 def _numbers(name: str, text: str) -> list[float]:
@@ -374,12 +384,12 @@ def build_parser() -> argparse.ArgumentParser:
                    help="wake age at which the free wake ends, revolutions (default 8; faded over the last)")
     h.add_argument("--core", choices=("lamb-oseen", "scully", "vatistas"), default=None,
                    help="core model of the vortex filaments (default: vatistas, n = 2)")
-    h.add_argument("--core-size", type=float, default=None, metavar="R_C0_OVER_CHORD",
-                   help="initial core radius of the wake filaments over the tip chord (default: the bound "
-                        "filaments' core; with --wake panel it grows with age, Squire / Bhagwat-Leishman)")
+    h.add_argument("--core-size", type=_core_size, default=None, metavar="R_C0_OVER_CHORD",
+                   help="initial core radius of the wake filaments over the tip chord (default 0.05), or 'bound' "
+                        "for the bound filaments' core")
     h.add_argument("--core-growth", choices=("on", "off"), default=None,
-                   help="grow the wake's cores with age, Squire / Bhagwat-Leishman (default: on with --wake panel; "
-                        "on with the vorton wake grows its buffer filaments and its particles)")
+                   help="grow the wake's cores with age, Squire / Bhagwat-Leishman: the panel wake's filaments, or "
+                        "the vorton wake's buffer filaments and particles (default: on)")
     h.add_argument("--relaxation-scheme", choices=RELAXATION_SCHEMES, default=None,
                    help="how the particles' strengths are relaxed towards the local vorticity: keeping only their "
                         "component along it (projection, the default) or their length (magnitude, Pedrizzetti's form)")

@@ -224,7 +224,14 @@ def test_hover_wake_options_reach_the_solver(capsys):
     assert d["settings"]["max_wake_age_revs"] == 1.5 and d["settings"]["integrator"] == "ab2"
     assert d["command"].startswith("rotor-gym hover") and "--wake-age 1.5" in d["command"]  # its provenance
     assert "git_commit" in d and "machine" in d
-    assert main(["hover", *QUICK, "--wake", "panel", "--core", "scully", "--core-size", "0.05", "--json"]) == 0
+    assert main(["hover", *QUICK, "--wake", "panel", "--core", "scully", "--core-size", "0.08", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["n_particles"] == 0 and d["settings"]["wake_model"] == "panel"
-    assert d["settings"]["ring_core_model"] == "scully" and d["settings"]["wake_core_over_chord"] == 0.05
+    assert d["settings"]["ring_core_model"] == "scully" and d["settings"]["wake_core_over_chord"] == 0.08
+    # the wake's core of before: the bound filaments', without growth
+    assert main(["hover", *QUICK, "--core-size", "bound", "--core-growth", "off", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["settings"]["wake_core_over_chord"] is None and d["settings"]["core_growth"] is False
+    with pytest.raises(SystemExit):
+        main(["hover", *QUICK, "--core-size", "thin"])
+    assert "--core-size: expected a number or 'bound', got 'thin'" in capsys.readouterr().err

@@ -101,10 +101,11 @@ def _mean_ct(settings, revolutions, average_revs, *, collective_deg=COLLECTIVE_D
     result = sim.run(revolutions)
     n_rev = sim.steps_per_revolution
     ct = np.asarray(result.CT_history)
-    k = int(round(average_revs)) * n_rev
-    revs = ct[-k:].reshape(-1, n_rev).mean(axis=1)
+    every = ct[len(ct) % n_rev:].reshape(-1, n_rev).mean(axis=1)  # each whole revolution's mean
+    revs = every[-int(round(average_revs)):]
     return {"CT": float(revs.mean()), "revolution_scatter": float((revs.max() - revs.min()) / revs.mean()),
-            "wall_time_s": result.wall_time_s, "n_particles": result.n_particles}
+            "revolution_means": [float(v) for v in every], "wall_time_s": result.wall_time_s,
+            "n_particles": result.n_particles}
 
 
 def developed_revolutions(settings) -> tuple[float, float]:
@@ -129,16 +130,19 @@ def measure(settings, *, revolutions: float | None = None, average_revs: float |
     oge = _mean_ct(settings, revolutions, average_revs, rotor=rotor)
     out = {"revolutions": revolutions, "average_revs": average_revs, "CT_oge": oge["CT"],
            "CT_oge_revolution_scatter": oge["revolution_scatter"], "n_particles_oge": oge["n_particles"],
-           "T_over_T_oge": {}, "revolution_scatter": {}, "wall_time_s": oge["wall_time_s"]}
+           "T_over_T_oge": {}, "revolution_scatter": {}, "wall_time_s": oge["wall_time_s"],
+           "revolution_means": {"oge": oge["revolution_means"]}}
     for h in heights:
         r = _mean_ct(settings, revolutions, average_revs, height_over_R=float(h), rotor=rotor)
         out["T_over_T_oge"][f"{float(h):g}"] = r["CT"] / oge["CT"]
         out["revolution_scatter"][f"{float(h):g}"] = r["revolution_scatter"]
+        out["revolution_means"][f"{float(h):g}"] = r["revolution_means"]
         out["wall_time_s"] += r["wall_time_s"]
     slope = _mean_ct(settings, revolutions, average_revs, collective_deg=SLOPE_COLLECTIVE_DEG, rotor=rotor)
     sink = _mean_ct(settings, revolutions, average_revs, climb_velocity_m_s=-SINK_RATE_M_S, rotor=rotor)
     out["collective_slope"] = slope["CT"] / oge["CT"] - 1.0
     out["sink_rate_response"] = sink["CT"] / oge["CT"] - 1.0
+    out["revolution_means"].update(slope=slope["revolution_means"], sink=sink["revolution_means"])
     out["wall_time_s"] += slope["wall_time_s"] + sink["wall_time_s"]
     return out
 

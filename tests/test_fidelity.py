@@ -32,6 +32,19 @@ def test_a_preset_measured_against_itself_has_no_error():
     assert m["error"] == {"CT_oge": 0.0, "increment": {"1": 0.0}, "collective_slope": 0.0, "sink_rate_response": 0.0}
 
 
+def test_measure_keeps_every_revolution_mean_and_averages_the_last():
+    """The record carries each whole revolution's mean C_T of every run, so that a longer or
+    shorter average can be taken from it; the figures are the means of the last ones."""
+    import numpy as np
+
+    m = measure(FIDELITIES["short-wake"], revolutions=3.0, average_revs=2.0, heights=(1.0,))
+    revs = m["revolution_means"]
+    assert set(revs) == {"oge", "1", "slope", "sink"} and all(len(v) == 3 for v in revs.values())
+    assert m["CT_oge"] == pytest.approx(np.mean(revs["oge"][-2:]), rel=1e-14)
+    assert m["T_over_T_oge"]["1"] == pytest.approx(np.mean(revs["1"][-2:]) / m["CT_oge"], rel=1e-14)
+    assert m["collective_slope"] == pytest.approx(np.mean(revs["slope"][-2:]) / m["CT_oge"] - 1.0, rel=1e-12)
+
+
 def test_presets_run_long_enough_for_the_start_up_transient():
     for name, settings in FIDELITIES.items():
         revolutions, average = developed_revolutions(settings)

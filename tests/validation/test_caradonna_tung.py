@@ -34,9 +34,9 @@ def hover8():
     return result
 
 
-@pytest.mark.xfail(strict=True, reason="known gap (issue 12): with the projection relaxation, the default since dd54b62, "
-                   "the 8 deg C_T is 12.5 % above the measurement after 10 revolutions (0.005162) and 10.2 % as the "
-                   "mean of revolutions 11-20; the loads are inviscid. strict: passing again is reported")
+@pytest.mark.xfail(strict=True, reason="known gap (issue 12): at the defaults (projection relaxation, the 0.05 c core "
+                   "grown with age) the 8 deg C_T is 12.1 % above the measurement after 10 revolutions (0.005145) and "
+                   "9.7 % as the mean of revolutions 11-20; the loads are inviscid. strict: passing again is reported")
 def test_thrust_at_8_deg_within_10_percent_of_measurement(hover8):
     assert abs(hover8.CT / MEASURED_CT_8DEG - 1.0) < 0.10
 

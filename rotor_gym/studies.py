@@ -274,8 +274,8 @@ def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, 
 
     Per run: C_T of every revolution (the convergence history), C_T, C_Q and FM of the
     last revolution (flagged `transient` when it had not settled), the tip-vortex path and
-    the wall time. core_sizes: initial cores over the tip chord (None: the bound filaments'
-    core; the panel wake grows it with age). With out_dir, the study is written there after
+    the wall time. core_sizes: the panel wake's initial cores over the tip chord (None: the
+    bound filaments' core; it grows with age); the vorton wake keeps the settings' own. With out_dir, the study is written there after
     every run (core_models.json, so an interrupted study keeps what it computed) and at the
     end as core_models.md and core_models.png. provenance (the command, commit, machine) is
     stored with the study."""
@@ -291,7 +291,9 @@ def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, 
         raise ValueError("the study needs at least one collective, one core model and one core size")
     for c in collectives:
         Simulation._check_collective(c)
-    cases = [("panel", core, size) for core in cores for size in sizes] + [("vorton", base.ring_core_model, None)]
+    # the vorton wake as the settings have it (its near wake's core included: 0.05 c by default)
+    cases = [("panel", core, size) for core in cores for size in sizes] + [
+        ("vorton", base.ring_core_model, base.wake_core_over_chord)]
     study = {"rotor": rotor.name, "revolutions": float(revolutions), "collectives_deg": collectives,
              "settings": asdict(base), **(provenance or {}), "runs": []}
     for theta in collectives:

@@ -275,9 +275,10 @@ def core_model_study(rotor, *, collectives=(5.0, 8.0, 12.0), cores=CORE_MODELS, 
     Per run: C_T of every revolution (the convergence history), C_T, C_Q and FM of the
     last revolution (flagged `transient` when it had not settled), the tip-vortex path and
     the wall time. core_sizes: the panel wake's initial cores over the tip chord (None: the
-    bound filaments' core; it grows with age); the vorton wake keeps the settings' own. With out_dir, the study is written there after
-    every run (core_models.json, so an interrupted study keeps what it computed) and at the
-    end as core_models.md and core_models.png. provenance (the command, commit, machine) is
+    bound filaments' core; it grows with age); the vorton wake keeps the settings' own.
+    With out_dir, the study is written there after every run (core_models.json, so an
+    interrupted study keeps what it computed) and at the end as core_models.md and
+    core_models.png. provenance (the command, commit, machine) is
     stored with the study."""
     from .solver.settings import SolverSettings
 

@@ -204,7 +204,8 @@ def test_study_core_models_writes_its_tables_and_figure(capsys, tmp_path):
     cases = [(r["model"], r["core"], r["core_over_chord"]) for r in d["runs"]]
     assert cases == [("panel", "scully", None), ("panel", "scully", 0.05), ("panel", "vatistas", None),
                      ("panel", "vatistas", 0.05), ("vorton", "vatistas", 0.05)]  # the vorton wake at the defaults' core
-    assert all(r["model"] == "panel" or r["core_over_chord"] == d["settings"]["wake_core_over_chord"] for r in d["runs"])
+    vorton = [r for r in d["runs"] if r["model"] == "vorton"]
+    assert all(r["core_over_chord"] == d["settings"]["wake_core_over_chord"] for r in vorton)
     assert all(len(r["CT_revolutions"]) == 1 and r["wall_time_s"] > 0 and r["tip_vortex"]["z_over_R"]
                for r in d["runs"])
     assert all(r["transient"] for r in d["runs"])  # one revolution: inside the start-up ramp

@@ -8,8 +8,9 @@ REFERENCE.json is a benchmarks/fidelity_reference.py record; each CHANGE is 'as-
 base preset) or NAME=VALUE[,NAME=VALUE...] (SolverSettings fields, as in
 benchmarks/sensitivity.py) applied to the base preset. Every candidate runs the protocol of
 rotor_gym/fidelity.measure (8 deg out of ground effect, at z/R 1.5, 1.0, 0.75, 0.6, at 9 deg and
-descending at 1 m/s), by default over the presets' own run length (20 revolutions, mean of the
-last 10); a longer --revolutions/--average shows how much of a preset's error is the scatter
+descending at 1 m/s), by default over the presets' protocol (rotor_gym.fidelity.measured_revolutions:
+70 revolutions, the mean of the last 60, for an 8-revolution wake); --revolutions 20 --average 10
+gives the reference's shorter protocol, and shows how much of a preset's error is the scatter
 of its revolution means. The record is rewritten after every candidate, with its provenance.
 """
 

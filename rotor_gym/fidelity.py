@@ -118,13 +118,29 @@ def developed_revolutions(settings) -> tuple[float, float]:
     return max(20.0, 1.0 + age + 10.0), 10.0
 
 
+PRESET_AVERAGE_REVS = 60.0
+
+
+def measured_revolutions(settings) -> tuple[float, float]:
+    """(run length, revolutions averaged) of a preset's measurement: the start-up of the
+    developed wake (developed_revolutions: ten revolutions for an 8-revolution wake), then
+    PRESET_AVERAGE_REVS revolutions averaged. A preset's revolution means scatter by 7-10 %
+    in ground effect and its first ten revolutions after the start-up are still settling:
+    over ten of them its increment at z/R 1.5 came out 0.047, over each later ten
+    0.022-0.035 (docs/fidelity.md, "Longer means"). Its runs are cheap; the reference's,
+    steadier, keep developed_revolutions (benchmarks/fidelity_reference.py)."""
+    run, average = developed_revolutions(settings)
+    return run - average + PRESET_AVERAGE_REVS, PRESET_AVERAGE_REVS
+
+
 def measure(settings, *, revolutions: float | None = None, average_revs: float | None = None,
             heights=HEIGHTS_OVER_R, rotor: str = "caradonna-tung") -> dict:
     """C_T out of ground effect, T/T_OGE at each height, the collective slope
     C_T(9 deg)/C_T(8 deg) - 1 and the sink-rate response C_T(descending 1 m/s)/C_T - 1,
-    all at fixed collective (8 deg) and each a mean over the last average_revs revolutions."""
+    all at fixed collective (8 deg) and each a mean over the last average_revs revolutions
+    (by default a preset's protocol, measured_revolutions)."""
     if revolutions is None or average_revs is None:
-        r, a = developed_revolutions(settings)
+        r, a = measured_revolutions(settings)
         revolutions = r if revolutions is None else revolutions
         average_revs = a if average_revs is None else average_revs
     oge = _mean_ct(settings, revolutions, average_revs, rotor=rotor)

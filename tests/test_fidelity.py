@@ -5,7 +5,8 @@ import json
 import pytest
 
 from rotor_gym.cli import main
-from rotor_gym.fidelity import FIDELITIES, compare, developed_revolutions, measure, measure_against, preset
+from rotor_gym.fidelity import (FIDELITIES, compare, developed_revolutions, measure, measure_against,
+                                measured_revolutions, preset)
 
 
 def test_compare_gives_relative_errors_of_the_increments():
@@ -49,6 +50,9 @@ def test_presets_run_long_enough_for_the_start_up_transient():
     for name, settings in FIDELITIES.items():
         revolutions, average = developed_revolutions(settings)
         assert revolutions >= 20.0 and revolutions - average >= 10.0, name
+        # the measurement averages six times as long after the same start-up
+        run, mean_of = measured_revolutions(settings)
+        assert run - mean_of == revolutions - average and mean_of == 6 * average, name
     with pytest.raises(ValueError, match="fidelity"):
         preset("ultra")
 

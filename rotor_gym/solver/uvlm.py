@@ -422,7 +422,7 @@ class Simulation:
         # whose circulation they cancel where it does not change (a steady wing): they keep
         # the bound filaments' core, so that the two cancel at the collocation points as well
         # (with a wake core of 0.05 c a steady wing's lift slope fell by 2-24 % otherwise);
-        # without a wake core of its own (the defaults) they have it already
+        # without a wake core of its own (the fidelity presets) they have it already
         if self.wake_core_m != self.ring_core_m:
             per = len(gs) // self.nw  # each blade's parts: its grid (spanwise segments, the trailing
             # edge's row first), then its closing filaments
@@ -730,10 +730,11 @@ class Simulation:
         p_alpha = st.p_alpha
         if grad is not None:
             # The gradient holds each particle's own term, a rotation about its strength
-            # that adds nothing to the rate but damps the Cayley increment across it;
-            # without it the 8 deg run at the defaults of then diverged at step 712
-            # (docs/wake.md). stretching_own_term=False leaves it out of the stretching, as
-            # the particle sum has it: with the particle's faded strength as a source.
+            # that adds nothing to the rate but damps the Cayley increment across it.
+            # stretching_own_term=False (the default) leaves it out of the stretching, as the
+            # particle sum has it: with the particle's faded strength as a source. With the
+            # bound core and no core growth (the presets' wake) the 8 deg run without it
+            # diverged at step 712 (docs/wake.md); the presets keep it.
             own = None if s.stretching_own_term else self_gradient(self._source_alpha(st), core2)
             p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching,
                                         relaxation_per_step(s.relaxation, self.dt, self.omega), n, s.relaxation_scheme,

@@ -316,6 +316,7 @@ def cmd_fidelity(args):
         plot_fidelity(table, args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)
     if args.json:
+        table.update(_provenance(args))
         print(json.dumps(table, indent=1, allow_nan=False))
         return 0
     ref = table["reference"]

@@ -68,6 +68,7 @@ def test_fidelity_command_against_a_stored_reference(tmp_path, capsys):
     row = table["presets"]["short-wake"]
     assert row["env_steps_per_s"] > 0 and png.stat().st_size > 0
     assert table["reference_source"]["git_commit"] == "abc"
+    assert table["command"].startswith("rotor-gym fidelity --presets short-wake") and "git_commit" in table
     # the table's errors are those of its own figures against the reference
     assert row["error"]["CT_oge"] == pytest.approx(row["CT_oge"] / 0.0046 - 1.0)
     # a wake that ends about 0.6 R below the disk: a vortex cylinder of length L induces

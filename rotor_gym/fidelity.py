@@ -240,8 +240,12 @@ def plot_fidelity(table: dict, path) -> None:
     series.append(("collective slope", lambda e: e["collective_slope"]))
     for label, get in series:
         ax.plot(rate, [100 * abs(get(table["presets"][n]["error"])) for n in names], "o", label=label)
-    for n, x in zip(names, rate):
-        ax.annotate(n, (x, 0), textcoords="offset points", xytext=(0, -14), ha="center")
+    previous = None
+    for i, (n, x) in enumerate(sorted(zip(names, rate), key=lambda p: p[1])):
+        # presets within 20 % in speed are labelled one above the other
+        low = previous is not None and x < 1.2 * previous[0] and not previous[1]
+        ax.annotate(n, (x, 0), textcoords="offset points", xytext=(0, -24 if low else -14), ha="center")
+        previous = (x, low)
     ax.axvline(250, color="0.6", lw=0.8, ls="--")
     ax.text(250, ax.get_ylim()[1] * 0.95, " real time", color="0.4", va="top")
     ax.set_xscale("log")

@@ -241,7 +241,7 @@ def plot_fidelity(table: dict, path) -> None:
     for label, get in series:
         ax.plot(rate, [100 * abs(get(table["presets"][n]["error"])) for n in names], "o", label=label)
     previous = None
-    for i, (n, x) in enumerate(sorted(zip(names, rate), key=lambda p: p[1])):
+    for n, x in sorted(zip(names, rate), key=lambda p: p[1]):
         # presets within 20 % in speed are labelled one above the other
         low = previous is not None and x < 1.2 * previous[0] and not previous[1]
         ax.annotate(n, (x, 0), textcoords="offset points", xytext=(0, -24 if low else -14), ha="center")

@@ -46,6 +46,15 @@ def test_measure_keeps_every_revolution_mean_and_averages_the_last():
     assert m["collective_slope"] == pytest.approx(np.mean(revs["slope"][-2:]) / m["CT_oge"] - 1.0, rel=1e-12)
 
 
+def test_presets_keep_their_own_wake_settings_whatever_the_solver_defaults():
+    """The presets were chosen, and the shipped policies trained, with the bound filaments'
+    core, no core growth and the own term in the stretching; the solver's defaults differ
+    (0.05 c grown, no own term), so every preset names these settings itself."""
+    for name, settings in FIDELITIES.items():
+        assert settings.wake_core_over_chord is None and settings.resolved_core_growth() is False, name
+        assert settings.stretching_own_term is True, name
+
+
 def test_presets_run_long_enough_for_the_start_up_transient():
     for name, settings in FIDELITIES.items():
         revolutions, average = developed_revolutions(settings)

@@ -633,7 +633,7 @@ class Simulation:
         n_plain = n_col + n_mid + n_nodes
         # particles see the filaments through half their core squared (the mixing rule)
         tcore2 = np.zeros(targets.shape[0])
-        core2 = self._particle_core2(st.particles, n)
+        core2 = src.particle_sigma2[:n_part]  # the stored particles' cores as sources: blade 0's, first
         if with_particles:
             tcore2[n_plain:] = 0.5 * core2
         u = np.zeros_like(targets)
@@ -735,7 +735,8 @@ class Simulation:
             # particle sum has it: with the particle's faded strength as a source. With the
             # bound core and no core growth (the presets' wake) the 8 deg run without it
             # diverged at step 712 (docs/wake.md); the presets keep it.
-            own = None if s.stretching_own_term else self_gradient(self._source_alpha(st), core2)
+            own = None if s.stretching_own_term else self_gradient(
+                np.ascontiguousarray(src.particle_alpha[:, :n_part]), core2)
             p_alpha = stretch_and_relax(st.p_alpha, grad, self.dt, s.stretching,
                                         relaxation_per_step(s.relaxation, self.dt, self.omega), n, s.relaxation_scheme,
                                         own_gradient=own)
@@ -838,10 +839,10 @@ class Simulation:
         n_nodes, n_part = pred_nodes.shape[0], pred.n_particles
         targets = np.ascontiguousarray(np.concatenate([pred_nodes, pred.p_pos.T]))
         tcore2 = np.zeros(targets.shape[0])
-        core2 = self._particle_core2(pred.particles, pred.step_index)
+        src = self.sources(pred)
+        core2 = src.particle_sigma2[:n_part]  # the stored particles' cores as sources: blade 0's, first
         tcore2[n_nodes:] = 0.5 * core2
         u = np.zeros_like(targets)
-        src = self.sources(pred)
         self._segment_velocity(targets, src.wake_segments, u, tcore2)
         self._segment_velocity(targets, (src.bound_x1, src.bound_x2, self._bound_circulation(pred.gamma)), u, tcore2)
         if s.free_wake and n_part:

@@ -55,6 +55,11 @@ def _core_size(text: str):
         raise argparse.ArgumentTypeError(f"expected a number or 'bound', got {text!r}") from None
 
 
+def _core_sizes(text: str) -> list:
+    """--core-sizes: a comma-separated list of what --core-size takes; 'bound' becomes None."""
+    return [None if size == "bound" else size for size in (_core_size(v.strip()) for v in text.split(",") if v.strip())]
+
+
 def _numbers(name: str, text: str) -> list[float]:
     """A comma-separated list of numbers from the command line, or a ValueError naming it."""
     try:
@@ -265,10 +270,9 @@ def cmd_study(args):
     from .geometry.presets import get_rotor
     from .studies import core_model_study
 
-    sizes = [None if v.strip() in ("bound", "none") else float(v) for v in args.core_sizes.split(",") if v.strip()]
     t0 = time.perf_counter()
     study = core_model_study(get_rotor(args.rotor), collectives=_numbers("collectives", args.collectives),
-                             cores=[c for c in args.cores.split(",") if c], core_sizes=sizes,
+                             cores=[c for c in args.cores.split(",") if c], core_sizes=args.core_sizes,
                              revolutions=args.revolutions, settings=_settings_from_args(args), out_dir=args.out,
                              progress=not args.no_progress, provenance=_provenance(args))
     print(f"wrote {args.out}/core_models.json, .md, .png in {time.perf_counter() - t0:.0f} s", file=sys.stderr)
@@ -439,7 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="study-core-models", metavar="DIR", help="where the JSON, markdown and PNG go")
     st.add_argument("--collectives", default="5,8,12")
     st.add_argument("--cores", default="lamb-oseen,scully,vatistas")
-    st.add_argument("--core-sizes", default="bound", metavar="R_C0_OVER_CHORD,...",
+    st.add_argument("--core-sizes", type=_core_sizes, default="bound", metavar="R_C0_OVER_CHORD,...",
                     help="initial wake cores over the tip chord ('bound': the bound filaments' core)")
     _solver_arguments(st)
     st.add_argument("--no-progress", action="store_true")

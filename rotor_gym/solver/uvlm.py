@@ -687,10 +687,14 @@ class Simulation:
             # other targets once the particle sum is done; with no worker beside this thread the
             # sum is finished first and every target takes them in one call.
             overlapped = pending is not None and pending.overlapped
-            if pending is not None and not overlapped:
+
+            def add_rest_of_particle_sum():
                 pending.finish()
                 u[n_front:] += up[:, n_front:].T
                 clock.mark("particles on targets (velocity, gradient)")
+
+            if pending is not None and not overlapped:
+                add_rest_of_particle_sum()
             late = n_front if overlapped else targets.shape[0]
             self._segment_velocity(targets[n_col:late], bound, u[n_col:late], tcore2[n_col:late])
             clock.mark("bound filaments on targets")
@@ -703,9 +707,7 @@ class Simulation:
                 bound_as_particles = self._filament_particles(bound)
                 clock.mark("filaments in the stretching gradient")
             if overlapped:
-                pending.finish()
-                u[n_front:] += up[:, n_front:].T
-                clock.mark("particles on targets (velocity, gradient)")
+                add_rest_of_particle_sum()
         finally:
             if pending is not None:
                 pending.finish()  # after an error too: no worker outlives the step

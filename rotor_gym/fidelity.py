@@ -48,15 +48,20 @@ def _relaxation_of_one_step(fraction: float, dpsi_deg: float) -> float:
 # the presets are measured against them (docs/fidelity.md).
 _PRESET_WAKE = dict(wake_core_over_chord=None, core_growth=False, stretching_own_term=True)
 
+_DEFAULT = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
+                          max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=3.0,
+                          particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0),
+                          **_PRESET_WAKE)
+
 FIDELITIES = {
-    "fast": SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
-                           max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=2.0,
-                           particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0),
-                           **_PRESET_WAKE),
-    "default": SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
-                              max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=3.0,
-                              particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0),
-                              **_PRESET_WAKE),
+    "fast": _DEFAULT.with_(merge_age_revs=2.0),
+    "default": _DEFAULT,
+    # default at half its step (15 deg, 2 ms of flight), its relaxation per unit time kept:
+    # the one preset within the accuracy targets at z/R 1.5, where the 30 deg step's wake
+    # loses a third of the reference's increment (-4 / +1 / +5 % at 1.5 / 1.0 / 0.75 R over
+    # 70 revolutions, against default's -37 / -12 / +4 %), at about 0.6-0.7 of real time
+    # (docs/fidelity.md, "The step")
+    "half-step": _DEFAULT.with_(dpsi_deg=15.0),
     "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,
                            particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 20.0), **_PRESET_WAKE),
     # the "fast" preset before the presets were measured (a 2-revolution wake), kept as the

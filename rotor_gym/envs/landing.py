@@ -256,15 +256,20 @@ class RotorGroundEffectEnv(gym.Env):
     terminated: touchdown (h <= touchdown_height_over_R), leaving the envelope (h above
     `ceiling_over_R`, climbing faster than `max_climb_m_s`, sinking faster than
     `max_sink_m_s`) or a solver failure (`info["failure"]`). truncated: the time limit of
-    the registered spec (2000 env steps) or, when set, `max_flight_time_s` of flight. `info["is_success"]` is True only on the step of a
+    the registered spec (2000 env steps: 8 s of flight at the 4 ms step of "default" and
+    "fast", 4 s at "half-step"'s 2 ms, so give another preset its 8 s with
+    `gym.make(..., max_episode_steps=4000)`) or, when set, `max_flight_time_s` of flight.
+    `info["is_success"]` is True only on the step of a
     soft touchdown (it is in every step's info, False elsewhere, so that a truncated episode
     counts as a failure).
 
     ## Arguments
 
     `gym.make("RotorGroundEffect-v0", fidelity="default", render_mode=None, **LandingConfig fields)`;
-    fidelity is a preset of rotor_gym.fidelity: "fast", "default", "fine", "short-wake" (a
-    2-revolution wake; `rotor-gym fidelity` compares them), or "bemt", the low-fidelity twin
+    fidelity is a preset of rotor_gym.fidelity: "fast", "default", "half-step" (default at a
+    15 deg step, 2 ms of flight: slower than real time, and within the accuracy targets at
+    every height), "fine", "short-wake" (a 2-revolution wake; `rotor-gym fidelity` compares
+    them), or "bemt", the low-fidelity twin
     (blade elements, lagged momentum inflow, Cheeseman-Bennett ground effect:
     rotor_gym.theory.twin), with the same observations, actions, rewards and dynamics.
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 import time
 
@@ -38,7 +37,6 @@ def env_rate(settings, base: str) -> dict:
     and the real-time factor: flight seconds per wall second."""
     from rotor_gym import fidelity
     from rotor_gym.envs.landing import _HOVER_CACHE
-    from rotor_gym.geometry.presets import get_rotor
 
     saved = fidelity.FIDELITIES[base]
     fidelity.FIDELITIES[base] = settings
@@ -48,7 +46,7 @@ def env_rate(settings, base: str) -> dict:
     finally:
         fidelity.FIDELITIES[base] = saved
         _HOVER_CACHE.clear()
-    step_s = math.radians(settings.dpsi_deg) / get_rotor("caradonna-tung").omega_rad_s
+    step_s = fidelity.env_step_s(settings)
     return {"env_steps_per_s": rate, "env_step_s": step_s, "real_time_factor": rate * step_s}
 
 

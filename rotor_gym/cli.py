@@ -326,7 +326,7 @@ def cmd_fidelity(args):
     ref = table["reference"]
     heights = list(ref["T_over_T_oge"])
     head = f"{'settings':>16s} {'C_T OGE':>9s} " + " ".join(f"{'z/R ' + h:>9s}" for h in heights)
-    print(head + f" {'slope':>8s} {'sink':>8s} {'steps/s':>8s}")
+    print(head + f" {'slope':>8s} {'sink':>8s} {'steps/s':>8s} {'x real':>6s}")
 
     def row(name, m, rate):
         cells = " ".join(f"{m['T_over_T_oge'][h]:9.4f}" for h in heights)
@@ -334,7 +334,7 @@ def cmd_fidelity(args):
                 f"{100 * m['sink_rate_response']:7.2f}% {rate:>8s}")
 
     for name, m in table["presets"].items():
-        print(row(name, m, f"{m['env_steps_per_s']:.0f}"))
+        print(row(name, m, f"{m['env_steps_per_s']:.0f}") + f" {m['real_time_factor']:6.2f}")
     print(row("solver defaults", ref, "-"))
     print("errors against the solver defaults (C_T; increment T/T_OGE - 1 at each height; slope):")
     for name, m in table["presets"].items():

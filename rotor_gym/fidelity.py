@@ -189,6 +189,16 @@ def env_steps_per_s(fidelity: str, steps: int = 400, seed: int = 0) -> float:
         env.close()
 
 
+def env_step_s(settings, rotor: str = "caradonna-tung") -> float:
+    """Flight seconds in one RotorGroundEffect-v0 step (one solver step) at these settings:
+    a preset's steps/s times this is its real-time factor."""
+    import math
+
+    from .geometry.presets import get_rotor
+
+    return math.radians(settings.dpsi_deg) / get_rotor(rotor).omega_rad_s
+
+
 def compare(measured: dict, reference: dict) -> dict:
     """Relative errors of a preset's figures against the reference's."""
     err = {"CT_oge": measured["CT_oge"] / reference["CT_oge"] - 1.0, "increment": {}}
@@ -204,7 +214,9 @@ def compare(measured: dict, reference: dict) -> dict:
 def fidelity_table(names=None, *, reference: dict | None = None, reference_revolutions: float = 20.0,
                    reference_average_revs: float = 10.0, env_steps: int = 400, progress=None) -> dict:
     """Every preset's figures against the solver at its defaults (computed here unless
-    `reference` is given, e.g. from an earlier --json), with env steps/s."""
+    `reference` is given, e.g. from an earlier --json), with env steps/s, the flight time
+    of a step and the real-time factor (flight seconds per wall second: the presets' steps
+    differ)."""
     import datetime
 
     from .bench import machine, source_revision
@@ -221,6 +233,8 @@ def fidelity_table(names=None, *, reference: dict | None = None, reference_revol
         say(f"preset {n}")
         m = measure_against(FIDELITIES[n], reference)
         m["env_steps_per_s"] = env_steps_per_s(n, env_steps)
+        m["env_step_s"] = env_step_s(FIDELITIES[n])
+        m["real_time_factor"] = m["env_steps_per_s"] * m["env_step_s"]
         m["settings"] = {k: v for k, v in vars(FIDELITIES[n]).items()}
         rows[n] = m
     return {"machine": machine(), **source_revision(), "date": datetime.date.today().isoformat(), "reference": reference,
@@ -228,7 +242,9 @@ def fidelity_table(names=None, *, reference: dict | None = None, reference_revol
 
 
 def plot_fidelity(table: dict, path) -> None:
-    """Error against env steps/s, one point per preset (PNG, written atomically)."""
+    """Error against the real-time factor (flight seconds per wall second; the presets'
+    steps differ, so steps/s would not compare them), one point per preset (PNG, written
+    atomically)."""
     import matplotlib
 
     matplotlib.use("Agg")  # only in this plotting helper, which always writes a file
@@ -238,7 +254,7 @@ def plot_fidelity(table: dict, path) -> None:
 
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     names = list(table["presets"])
-    rate = [table["presets"][n]["env_steps_per_s"] for n in names]
+    rate = [table["presets"][n]["real_time_factor"] for n in names]
     series = [("C_T out of ground effect", lambda e: e["CT_oge"])]
     for h in table["reference"]["T_over_T_oge"]:
         series.append((f"increment at z/R {h}", lambda e, h=h: e["increment"].get(h, float("nan"))))
@@ -251,10 +267,10 @@ def plot_fidelity(table: dict, path) -> None:
         low = previous is not None and x < 1.2 * previous[0] and not previous[1]
         ax.annotate(n, (x, 0), textcoords="offset points", xytext=(0, -24 if low else -14), ha="center")
         previous = (x, low)
-    ax.axvline(250, color="0.6", lw=0.8, ls="--")
-    ax.text(250, ax.get_ylim()[1] * 0.95, " real time", color="0.4", va="top")
+    ax.axvline(1.0, color="0.6", lw=0.8, ls="--")
+    ax.text(1.0, ax.get_ylim()[1] * 0.95, " real time", color="0.4", va="top")
     ax.set_xscale("log")
-    ax.set_xlabel("RotorGroundEffect-v0 steps/s")
+    ax.set_xlabel("RotorGroundEffect-v0 flight seconds per wall second (random actions)")
     ax.set_ylabel("|error| against the solver defaults (%)")
     ax.set_title("fidelity presets: error against speed")
     ax.grid(alpha=0.3)

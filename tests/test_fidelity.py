@@ -5,6 +5,7 @@ import json
 import pytest
 
 from rotor_gym.cli import main
+from rotor_gym.envs import RotorGroundEffectEnv
 from rotor_gym.fidelity import (FIDELITIES, compare, developed_revolutions, measure, measure_against,
                                 measured_revolutions, preset)
 
@@ -76,6 +77,9 @@ def test_fidelity_command_against_a_stored_reference(tmp_path, capsys):
     table = json.loads(capsys.readouterr().out)
     row = table["presets"]["short-wake"]
     assert row["env_steps_per_s"] > 0 and png.stat().st_size > 0
+    # the step's flight time is the environment's own, and the real-time factor counts it
+    assert row["env_step_s"] == RotorGroundEffectEnv(fidelity="short-wake").sim_dt
+    assert row["real_time_factor"] == pytest.approx(row["env_steps_per_s"] * row["env_step_s"], rel=1e-12)
     assert table["reference_source"]["git_commit"] == "abc"
     assert table["command"].startswith("rotor-gym fidelity --presets short-wake") and "git_commit" in table
     # the table's errors are those of its own figures against the reference

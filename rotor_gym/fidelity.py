@@ -27,9 +27,11 @@ from .solver.settings import SolverSettings
 #   relaxation of before, merging after 3 revolutions had lowered the long-run C_T by 5 %);
 # - float32 particle arithmetic (loads within 1e-6 of float64);
 # - 30 deg azimuth steps for fast and default: the environment's step is one solver step,
-#   4 ms of flight.
+#   4 ms of flight; over 70 revolutions they lose a third of the increment at z/R 1.5, which
+#   a 15 deg step keeps at half the speed (half-step, below; docs/fidelity.md, "The step").
 # - a relaxation of 0.3 of a step at the preset's own dpsi, i.e. 1 - 0.7^(10/dpsi) per
-#   10 deg (SolverSettings.relaxation is per 10 deg of rotation): at the defaults' rate,
+#   10 deg (SolverSettings.relaxation is per 10 deg of rotation; half-step keeps default's
+#   rate per unit time, which gave steadier 10-revolution blocks at 15 deg): at the defaults' rate,
 #   0.3 per 10 deg (0.66 a step at 30 deg), C_T fell 7.4 % (default), 4.6 % (fast) and
 #   12.5 % (fine) below the reference, against +0.9 %, +1.0 % and -7.2 % (docs/fidelity.md),
 #   with the magnitude relaxation; with projection the defaults' rate takes 10-35 % more off
@@ -59,7 +61,7 @@ FIDELITIES = {
     # default at half its step (15 deg, 2 ms of flight), its relaxation per unit time kept:
     # the one preset within the accuracy targets at z/R 1.5, where the 30 deg step's wake
     # loses a third of the reference's increment (-4 / +1 / +5 % at 1.5 / 1.0 / 0.75 R over
-    # 70 revolutions, against default's -37 / -12 / +4 %), at about 0.6-0.7 of real time
+    # 70 revolutions, against default's -37 / -12 / +4 %), at about 0.4 of real time
     # (docs/fidelity.md, "The step")
     "half-step": _DEFAULT.with_(dpsi_deg=15.0),
     "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,

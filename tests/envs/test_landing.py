@@ -228,6 +228,15 @@ def test_render_fps_is_the_control_rate_and_the_trace_starts_at_zero():
     env.close()
 
 
+def test_a_presets_step_is_its_azimuth_step_in_flight_time():
+    """Caradonna-Tung turns at 1250 rpm: 30 deg is 4 ms of flight, 15 deg (half-step) 2 ms,
+    20 deg (fine) 8/3 ms; the render rate follows."""
+    for fidelity, dt in (("default", 0.004), ("half-step", 0.002), ("fine", 0.008 / 3.0)):
+        env = RotorGroundEffectEnv(fidelity=fidelity)
+        assert env.sim_dt == pytest.approx(dt, rel=1e-12), fidelity
+        assert env.metadata["render_fps"] == round(1.0 / dt), fidelity
+
+
 def test_rgb_array_render_leaves_the_pyplot_backend_alone():
     import matplotlib
 

@@ -18,6 +18,21 @@ def make_id(env_id: str = ENV_ID) -> str:
 
 MAKE_ID = make_id(ENV_ID)
 
+
+def time_limit(env_id: str, env_kwargs: dict) -> dict:
+    """gym.make's `max_episode_steps` for the registered flight time (8 s) at env_kwargs'
+    preset and decision interval, where it differs from the registered limit, which counts
+    actions at the 4 ms step ({} where it does not: every run at a 4 ms preset)."""
+    import gymnasium as gym
+
+    from rotor_gym.envs import episode_steps
+
+    spec = gym.spec(env_id.split(":")[-1])
+    kwargs = {**spec.kwargs, **env_kwargs}
+    steps = episode_steps(kwargs.get("fidelity", "default"), kwargs.get("control_interval_steps", 1),
+                          kwargs.get("rotor", "caradonna-tung"))
+    return {} if steps == spec.max_episode_steps else {"max_episode_steps": steps}
+
 # how a policy meets the task (its decision interval, shaping and time limit): a model is
 # evaluated with the interface it was trained with, the task itself (fidelity aside:
 # gusts, mass variation) is what the evaluation asks for

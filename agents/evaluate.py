@@ -16,7 +16,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from agents.common import AGENT_INTERFACE, ALGORITHMS, ENV_ID, limit_threads, machine, make_id, provenance
+from agents.common import AGENT_INTERFACE, ALGORITHMS, ENV_ID, limit_threads, machine, make_id, provenance, time_limit
 from rotor_gym.fidelity import ENV_FIDELITIES
 
 EVAL_SEED_START = 1000
@@ -37,7 +37,7 @@ def add_common_arguments(p):
 def make_env(env_id: str, env_kwargs: dict):
     import gymnasium as gym
 
-    return gym.make(make_id(env_id), **env_kwargs)
+    return gym.make(make_id(env_id), **env_kwargs, **time_limit(env_id, env_kwargs))
 
 
 def parse_settings(items) -> dict:

@@ -36,7 +36,7 @@ import time
 from pathlib import Path
 
 from agents.common import (ALGORITHMS, ENV_ID, STEP_ENV_ID, hyperparams_file, limit_threads, load_hyperparams, machine,
-                           make_id, provenance, worker_environment)
+                           make_id, provenance, time_limit, worker_environment)
 from rotor_gym.fidelity import ENV_FIDELITIES
 
 
@@ -146,15 +146,17 @@ def train(args) -> dict:
     # compile (or load) the kernels and the hover wake once here, before the workers start
     import gymnasium as gym
 
-    warm = gym.make(make, **env_kwargs)
+    # the registered flight time at any preset's step (env_kwargs, as recorded, leave it out)
+    make_kwargs = {**env_kwargs, **time_limit(args.env_id, env_kwargs)}
+    warm = gym.make(make, **make_kwargs)
     warm.reset(seed=args.seed)
     warm.close()
 
     vec_cls, vec_kwargs = (SubprocVecEnv, {"start_method": "forkserver"}) if args.vec_env == "subproc" else (DummyVecEnv, {})
     with worker_environment(threads):
-        venv = make_vec_env(make, n_envs=n_envs, seed=args.seed, env_kwargs=env_kwargs, vec_env_cls=vec_cls,
+        venv = make_vec_env(make, n_envs=n_envs, seed=args.seed, env_kwargs=make_kwargs, vec_env_cls=vec_cls,
                             vec_env_kwargs=vec_kwargs)
-    eval_env = make_vec_env(make, n_envs=1, seed=args.seed + 10_000, env_kwargs=env_kwargs)  # Monitor-wrapped
+    eval_env = make_vec_env(make, n_envs=1, seed=args.seed + 10_000, env_kwargs=make_kwargs)  # Monitor-wrapped
     gamma = hp.get("gamma", 0.99)
     algorithm = getattr(stable_baselines3, args.algo.upper())
     start = args.resume or args.init_from

@@ -9,17 +9,19 @@
   steps, within the agents' discount horizon (agents/hyperparams/ppo.yml).
 
 Both return the sum of the solver steps' rewards, so a trajectory scores the same in
-either and one threshold serves both.
+either and one threshold serves both. Their limits count actions at the 4 ms step; at a
+preset with another step, ``episode_steps(fidelity, control_interval_steps)`` is the
+``max_episode_steps`` for the same 8 s of flight.
 """
 
 from gymnasium.envs.registration import register, registry
 
-from .landing import FIDELITIES, LandingConfig, RotorGroundEffectEnv
+from .landing import FIDELITIES, FLIGHT_TIME_S, LandingConfig, RotorGroundEffectEnv, episode_steps
 
 ENV_ID = "RotorGroundEffect-v0"
 ENV_ID_V1 = "RotorGroundEffect-v1"
 DECISION_INTERVAL_V1 = 8
-FLIGHT_STEPS = 2000  # 8 s of flight in 4 ms solver steps
+FLIGHT_STEPS = episode_steps("default")  # 8 s of flight in 4 ms solver steps: 2000
 
 # The rule: the PD baseline's mean return on the evaluation seeds 1000-1099, acting at every
 # solver step (its design) on -v0, to one decimal (agents/results/baselines.json;
@@ -37,4 +39,5 @@ for _id, _spec in _SPECS.items():
         register(id=_id, entry_point="rotor_gym.envs.landing:RotorGroundEffectEnv",
                  reward_threshold=REWARD_THRESHOLD, **_spec)
 
-__all__ = ["RotorGroundEffectEnv", "LandingConfig", "FIDELITIES", "ENV_ID", "ENV_ID_V1", "REWARD_THRESHOLD"]
+__all__ = ["RotorGroundEffectEnv", "LandingConfig", "FIDELITIES", "ENV_ID", "ENV_ID_V1", "REWARD_THRESHOLD",
+           "FLIGHT_TIME_S", "episode_steps"]

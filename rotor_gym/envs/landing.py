@@ -183,6 +183,24 @@ def _fidelity_dt(fidelity: str, rotor) -> float:
     return math.radians(dpsi) / rotor.omega_rad_s
 
 
+# the registered episodes' flight time: 2000 steps of the default preset's 4 ms
+FLIGHT_TIME_S = 8.0
+
+
+def episode_steps(fidelity: str = "default", control_interval_steps: int = 1, rotor: str = "caradonna-tung",
+                  flight_time_s: float = FLIGHT_TIME_S) -> int:
+    """The time limit in actions (gym.make's `max_episode_steps`) that gives `flight_time_s`
+    of flight at a fidelity's step and a decision interval. The registered limits count
+    actions at the default preset's 4 ms, so another step needs its own:
+    `gym.make("RotorGroundEffect-v0", fidelity="half-step", max_episode_steps=episode_steps("half-step"))`
+    flies 8 s, where the registered 2000 steps would be 4 s."""
+    _checks.choice("fidelity", fidelity, ENV_FIDELITIES)
+    _checks.integer("control_interval_steps", control_interval_steps, 1, 1000)
+    _checks.in_range("flight_time_s", flight_time_s, 0.0, 3600.0, lo_open=True)
+    action_s = _fidelity_dt(fidelity, get_rotor(rotor)) * control_interval_steps
+    return max(1, round(flight_time_s / action_s))
+
+
 class RotorGroundEffectEnv(gym.Env):
     """
     ## Description
@@ -258,7 +276,8 @@ class RotorGroundEffectEnv(gym.Env):
     `max_sink_m_s`) or a solver failure (`info["failure"]`). truncated: the time limit of
     the registered spec (2000 env steps: 8 s of flight at the 4 ms step of "default" and
     "fast", 4 s at "half-step"'s 2 ms, so give another preset its 8 s with
-    `gym.make(..., max_episode_steps=4000)`) or, when set, `max_flight_time_s` of flight.
+    `gym.make(..., max_episode_steps=episode_steps("half-step"))`) or, when set,
+    `max_flight_time_s` of flight.
     `info["is_success"]` is True only on the step of a
     soft touchdown (it is in every step's info, False elsewhere, so that a truncated episode
     counts as a failure).

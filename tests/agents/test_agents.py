@@ -280,6 +280,25 @@ def test_reward_threshold_is_the_pd_baselines_return_on_the_evaluation_seeds():
         assert gym.spec(env_id).reward_threshold == round(record["results"]["pd"]["summary"]["return_mean"], 1)
 
 
+def test_the_agents_fly_the_registered_eight_seconds_at_any_presets_step():
+    """The registered limits count actions at 4 ms (2000 steps, 250 decisions of 8 steps);
+    the agents' environments keep 8 s of flight at half-step's 2 ms (4000, 500) and fine's
+    8/3 ms (3000, 375), and add nothing at a 4 ms preset."""
+    from agents.common import time_limit
+    from rotor_gym.envs import FLIGHT_TIME_S
+
+    assert FLIGHT_TIME_S == 8.0
+    for fidelity in ("default", "fast", "bemt"):
+        assert time_limit(STEP_ENV_ID, {"fidelity": fidelity}) == {} == time_limit(ENV_ID, {"fidelity": fidelity})
+    assert time_limit(STEP_ENV_ID, {"fidelity": "half-step"}) == {"max_episode_steps": 4000}
+    assert time_limit(ENV_ID, {"fidelity": "half-step"}) == {"max_episode_steps": 500}
+    assert time_limit("rotor_gym:" + ENV_ID, {"fidelity": "fine"}) == {"max_episode_steps": 375}
+    assert time_limit(ENV_ID, {"fidelity": "default", "control_interval_steps": 4}) == {"max_episode_steps": 500}
+    env = evaluate.make_env(STEP_ENV_ID, {"fidelity": "half-step"})
+    assert env.spec.max_episode_steps * env.unwrapped.sim_dt == pytest.approx(FLIGHT_TIME_S, rel=1e-12)
+    env.close()
+
+
 def test_the_agents_task_is_the_step_environment_with_each_action_held_for_eight_steps():
     """-v1 = -v0 with control_interval_steps 8 and the same 8 s of flight: the same actions
     give the same flight, the same last observation and the same summed return."""

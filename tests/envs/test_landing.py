@@ -237,6 +237,18 @@ def test_a_presets_step_is_its_azimuth_step_in_flight_time():
         assert env.metadata["render_fps"] == round(1.0 / dt), fidelity
 
 
+def test_episode_steps_give_the_registered_flight_time_at_each_step():
+    from rotor_gym.envs import FLIGHT_TIME_S, episode_steps
+
+    assert gym.spec(ENV_ID).max_episode_steps == episode_steps("default") == round(FLIGHT_TIME_S / 0.004)
+    assert episode_steps("half-step") == 4000 and episode_steps("half-step", 8) == 500
+    assert episode_steps("default", flight_time_s=2.0) == 500
+    for bad, match in ((dict(fidelity="ultra"), "fidelity"), (dict(control_interval_steps=0), "control_interval_steps"),
+                       (dict(flight_time_s=-1.0), "flight_time_s")):
+        with pytest.raises(ValueError, match=match):
+            episode_steps(**bad)
+
+
 def test_rgb_array_render_leaves_the_pyplot_backend_alone():
     import matplotlib
 

@@ -22,7 +22,8 @@ MAKE_ID = make_id(ENV_ID)
 def time_limit(env_id: str, env_kwargs: dict) -> dict:
     """gym.make's `max_episode_steps` for the registered flight time (8 s) at env_kwargs'
     preset and decision interval, where it differs from the registered limit, which counts
-    actions at the 4 ms step ({} where it does not: every run at a 4 ms preset)."""
+    actions at the 4 ms step and the registered decision interval ({} where it does not,
+    as at every 4 ms preset with the registered interval)."""
     import gymnasium as gym
 
     from rotor_gym.envs import episode_steps

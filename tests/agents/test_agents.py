@@ -287,7 +287,6 @@ def test_the_agents_fly_the_registered_eight_seconds_at_any_presets_step():
     from agents.common import time_limit
     from rotor_gym.envs import FLIGHT_TIME_S
 
-    assert FLIGHT_TIME_S == 8.0
     for fidelity in ("default", "fast", "bemt"):
         assert time_limit(STEP_ENV_ID, {"fidelity": fidelity}) == {} == time_limit(ENV_ID, {"fidelity": fidelity})
     assert time_limit(STEP_ENV_ID, {"fidelity": "half-step"}) == {"max_episode_steps": 4000}

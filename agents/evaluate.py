@@ -81,12 +81,31 @@ def trained_env(model: Path | None) -> tuple[str, dict]:
 
 def evaluation_env(model: Path | None, fidelity: str | None, overrides: dict | None = None) -> tuple[str, dict]:
     """The env id and env_kwargs a model is evaluated with (trained_env); --fidelity
-    overrides the preset, --set adds to the task."""
+    overrides the preset, --set adds to the task. A model flown at a preset with another
+    solver step keeps the flight time of its decisions: its decision interval in solver
+    steps is scaled (8 steps of 4 ms become 16 of 2 ms at half-step), unless --set names
+    control_interval_steps; an interval that would not be a whole number of steps is refused."""
+    import gymnasium as gym
+
+    from rotor_gym.envs import step_s
+
     env_id, kwargs = trained_env(model)
+    registered = gym.spec(env_id).kwargs
+    trained = kwargs.get("fidelity", registered.get("fidelity", "default"))
     if fidelity is not None:
         kwargs["fidelity"] = fidelity
     kwargs.setdefault("fidelity", "default")
     kwargs.update(overrides or {})
+    if model is not None and "control_interval_steps" not in (overrides or {}):
+        interval = kwargs.get("control_interval_steps", registered.get("control_interval_steps", 1))
+        steps = interval * step_s(trained, kwargs.get("rotor", "caradonna-tung")) / step_s(
+            kwargs["fidelity"], kwargs.get("rotor", "caradonna-tung"))
+        if abs(steps - round(steps)) > 1e-9 * steps:
+            raise ValueError(f"fidelity={kwargs['fidelity']!r}: the model's decisions of {interval} steps at "
+                             f"{trained!r} are {steps:.4g} of its steps, not a whole number; pass "
+                             f"--set control_interval_steps=N")
+        if round(steps) != interval:
+            kwargs["control_interval_steps"] = int(round(steps))
     return env_id, kwargs
 
 

@@ -16,7 +16,7 @@ preset with another step, ``episode_steps(fidelity, control_interval_steps)`` is
 
 from gymnasium.envs.registration import register, registry
 
-from .landing import FIDELITIES, FLIGHT_TIME_S, LandingConfig, RotorGroundEffectEnv, episode_steps
+from .landing import FIDELITIES, FLIGHT_TIME_S, LandingConfig, RotorGroundEffectEnv, episode_steps, step_s
 
 ENV_ID = "RotorGroundEffect-v0"
 ENV_ID_V1 = "RotorGroundEffect-v1"
@@ -40,4 +40,4 @@ for _id, _spec in _SPECS.items():
                  reward_threshold=REWARD_THRESHOLD, **_spec)
 
 __all__ = ["RotorGroundEffectEnv", "LandingConfig", "FIDELITIES", "ENV_ID", "ENV_ID_V1", "REWARD_THRESHOLD",
-           "FLIGHT_TIME_S", "episode_steps"]
+           "FLIGHT_TIME_S", "episode_steps", "step_s"]

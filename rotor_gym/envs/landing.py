@@ -17,7 +17,7 @@ from gymnasium import spaces
 from .. import _checks
 from ..errors import SolverDivergenceError
 from ..geometry.presets import get_rotor
-from ..fidelity import ENV_FIDELITIES, FIDELITIES, TWIN, developed_revolutions
+from ..fidelity import ENV_FIDELITIES, FIDELITIES, TWIN, developed_revolutions, env_step_s
 from ..solver.uvlm import Simulation
 from ..theory.twin import TWIN_DPSI_DEG, BEMTTwin
 
@@ -178,9 +178,13 @@ def _new_model(fidelity: str, rotor, collective_deg: float, height_over_R: float
     return Simulation(rotor, collective_deg, FIDELITIES[fidelity], height_over_R=height_over_R)
 
 
-def _fidelity_dt(fidelity: str, rotor) -> float:
-    dpsi = TWIN_DPSI_DEG if fidelity == TWIN else FIDELITIES[fidelity].dpsi_deg
-    return math.radians(dpsi) / rotor.omega_rad_s
+def step_s(fidelity: str, rotor: str = "caradonna-tung") -> float:
+    """Flight seconds in one solver step at a fidelity (the twin takes the 30 deg step of the
+    presets it stands in for)."""
+    _checks.choice("fidelity", fidelity, ENV_FIDELITIES)
+    if fidelity == TWIN:
+        return math.radians(TWIN_DPSI_DEG) / get_rotor(rotor).omega_rad_s
+    return env_step_s(FIDELITIES[fidelity], rotor)
 
 
 # the registered episodes' flight time: 2000 steps of the default preset's 4 ms
@@ -194,10 +198,9 @@ def episode_steps(fidelity: str = "default", control_interval_steps: int = 1, ro
     actions at the default preset's 4 ms, so another step needs its own:
     `gym.make("RotorGroundEffect-v0", fidelity="half-step", max_episode_steps=episode_steps("half-step"))`
     flies 8 s, where the registered 2000 steps would be 4 s."""
-    _checks.choice("fidelity", fidelity, ENV_FIDELITIES)
     _checks.integer("control_interval_steps", control_interval_steps, 1, 1000)
     _checks.in_range("flight_time_s", flight_time_s, 0.0, 3600.0, lo_open=True)
-    action_s = _fidelity_dt(fidelity, get_rotor(rotor)) * control_interval_steps
+    action_s = step_s(fidelity, rotor) * control_interval_steps
     return max(1, round(flight_time_s / action_s))
 
 
@@ -323,7 +326,7 @@ class RotorGroundEffectEnv(gym.Env):
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = spaces.Box(self.OBS_LOW, self.OBS_HIGH, dtype=np.float32)
         self.sim: Simulation | None = None
-        self.sim_dt = _fidelity_dt(fidelity, self.rotor)
+        self.sim_dt = step_s(fidelity, self.config.rotor)
         # one frame per step, in flight time (a recorded video plays in real time)
         self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.sim_dt)}
         self._fig = None

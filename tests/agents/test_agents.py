@@ -230,6 +230,30 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment(task):
         assert m["is_success"] and m["touchdown_speed_m_s"] <= v_safe, m
 
 
+def test_a_model_flown_at_another_step_keeps_its_decisions_flight_time(tmp_path):
+    """The shipped model decides every 8 steps of 4 ms (32 ms): at half-step that is 16
+    steps of 2 ms, at fine 12 of 8/3 ms; a --set interval is kept as given, the PD (no model)
+    keeps its own, and a model whose decisions are no whole number of the new steps is refused."""
+    from pathlib import Path
+
+    from agents.evaluate import evaluation_env
+    from rotor_gym.envs import step_s
+
+    shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0_gusts" / "model.zip"
+    assert evaluation_env(shipped, None)[1] == {"fidelity": "default"}
+    for fidelity, k in (("half-step", 16), ("fine", 12), ("fast", None), ("bemt", None)):
+        kwargs = evaluation_env(shipped, fidelity)[1]
+        assert kwargs.get("control_interval_steps") == k, fidelity
+        steps = kwargs.get("control_interval_steps", gym.spec(ENV_ID).kwargs["control_interval_steps"])
+        assert steps * step_s(fidelity) == pytest.approx(8 * step_s("default"), rel=1e-12)
+    assert evaluation_env(shipped, "half-step", {"control_interval_steps": 8})[1]["control_interval_steps"] == 8
+    assert "control_interval_steps" not in evaluation_env(None, "half-step")[1]
+    model = tmp_path / "model.zip"
+    (tmp_path / "run.json").write_text(json.dumps({"env_id": ENV_ID, "env_kwargs": {"fidelity": "fine"}}))
+    with pytest.raises(ValueError, match="control_interval_steps"):
+        evaluation_env(model, "default")  # 8 steps of 8/3 ms are 5.33 steps of 4 ms
+
+
 def test_init_from_starts_a_new_run_from_a_model_and_its_statistics(smoke_run, tmp_path):
     """Training across fidelities: the smoke run's model continues on the twin, counting
     its steps from zero, with the observation statistics it was trained with."""

@@ -230,6 +230,25 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment(task):
         assert m["is_success"] and m["touchdown_speed_m_s"] <= v_safe, m
 
 
+def test_the_shipped_policy_lands_at_half_the_step():
+    """The shipped model, trained at default's 30 deg step, flown at half-step (15 deg, the
+    preset that carries the ground effect at z/R 1.5) with its decisions' flight time kept:
+    it still touches down softly."""
+    from pathlib import Path
+
+    from rotor_gym.evaluation import SB3Policy
+
+    from agents.evaluate import evaluation_env, make_env
+
+    shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0_gusts"
+    env_id, kwargs = evaluation_env(shipped / "model.zip", "half-step")
+    env = make_env(env_id, kwargs)
+    assert env.unwrapped.config.control_interval_steps == 16
+    policy = SB3Policy(shipped / "model.zip", shipped / "vecnormalize.pkl", env=env)
+    m = run_episode(env, policy, seed=1000)
+    assert m["is_success"] and m["touchdown_speed_m_s"] <= env.unwrapped.config.safe_touchdown_m_s, m
+
+
 def test_a_model_flown_at_another_step_keeps_its_decisions_flight_time(tmp_path):
     """The shipped model decides every 8 steps of 4 ms (32 ms): at half-step that is 16
     steps of 2 ms, at fine 12 of 8/3 ms; a --set interval is kept as given, the PD (no model)

@@ -26,12 +26,12 @@ def time_limit(env_id: str, env_kwargs: dict) -> dict:
     as at every 4 ms preset with the registered interval)."""
     import gymnasium as gym
 
-    from rotor_gym.envs import episode_steps
+    from rotor_gym.envs import LandingConfig, episode_steps
 
     spec = gym.spec(env_id.split(":")[-1])
     kwargs = {**spec.kwargs, **env_kwargs}
     steps = episode_steps(kwargs.get("fidelity", "default"), kwargs.get("control_interval_steps", 1),
-                          kwargs.get("rotor", "caradonna-tung"))
+                          kwargs.get("rotor", LandingConfig.rotor))
     return {} if steps == spec.max_episode_steps else {"max_episode_steps": steps}
 
 # how a policy meets the task (its decision interval, shaping and time limit): a model is

@@ -87,7 +87,7 @@ def evaluation_env(model: Path | None, fidelity: str | None, overrides: dict | N
     control_interval_steps; an interval that would not be a whole number of steps is refused."""
     import gymnasium as gym
 
-    from rotor_gym.envs import step_s
+    from rotor_gym.envs import LandingConfig, step_s
 
     env_id, kwargs = trained_env(model)
     registered = gym.spec(env_id).kwargs
@@ -98,8 +98,8 @@ def evaluation_env(model: Path | None, fidelity: str | None, overrides: dict | N
     kwargs.update(overrides or {})
     if model is not None and "control_interval_steps" not in (overrides or {}):
         interval = kwargs.get("control_interval_steps", registered.get("control_interval_steps", 1))
-        steps = interval * step_s(trained, kwargs.get("rotor", "caradonna-tung")) / step_s(
-            kwargs["fidelity"], kwargs.get("rotor", "caradonna-tung"))
+        rotor = kwargs.get("rotor", LandingConfig.rotor)
+        steps = interval * step_s(trained, rotor) / step_s(kwargs["fidelity"], rotor)
         if abs(steps - round(steps)) > 1e-9 * steps:
             raise ValueError(f"fidelity={kwargs['fidelity']!r}: the model's decisions of {interval} steps at "
                              f"{trained!r} are {steps:.4g} of its steps, not a whole number; pass "

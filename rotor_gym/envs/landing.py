@@ -178,7 +178,7 @@ def _new_model(fidelity: str, rotor, collective_deg: float, height_over_R: float
     return Simulation(rotor, collective_deg, FIDELITIES[fidelity], height_over_R=height_over_R)
 
 
-def step_s(fidelity: str, rotor: str = "caradonna-tung") -> float:
+def step_s(fidelity: str, rotor: str = LandingConfig.rotor) -> float:
     """Flight seconds in one solver step at a fidelity (the twin takes the 30 deg step of the
     presets it stands in for)."""
     _checks.choice("fidelity", fidelity, ENV_FIDELITIES)
@@ -191,7 +191,7 @@ def step_s(fidelity: str, rotor: str = "caradonna-tung") -> float:
 FLIGHT_TIME_S = 8.0
 
 
-def episode_steps(fidelity: str = "default", control_interval_steps: int = 1, rotor: str = "caradonna-tung",
+def episode_steps(fidelity: str = "default", control_interval_steps: int = 1, rotor: str = LandingConfig.rotor,
                   flight_time_s: float = FLIGHT_TIME_S) -> int:
     """The time limit in actions (gym.make's `max_episode_steps`) that gives `flight_time_s`
     of flight at a fidelity's step and a decision interval. The registered limits count

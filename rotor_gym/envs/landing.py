@@ -58,6 +58,8 @@ class LandingConfig:
     # at once than the height term paid back within the discount horizon, and PPO hovered
     shaping_speed: float = 5.0
     shaping_speed_height_over_R: float = 1.0
+    # effort_weight, smoothness_weight and step_cost are per 4 ms of flight (a step of the
+    # default preset): the environment scales them by dt / 4 ms at another preset's step
     effort_weight: float = 0.002
     # per step of collective at the actuator's rate limit; exploration noise keeps the
     # actuator at its limit, so this acts as a cost per step while a policy explores:
@@ -245,7 +247,10 @@ class RotorGroundEffectEnv(gym.Env):
     + shaping_speed w(h) |h'|/v_safe), where w falls linearly from 1 at touchdown to 0 at
     `shaping_speed_height_over_R` (1 R) above it, so that speed costs only near the ground;
     an effort term -effort_weight P/P_hover; a smoothness term
-    -smoothness_weight (d collective / max step)^2; a cost -step_cost. On touchdown:
+    -smoothness_weight (d collective / max step)^2; a cost -step_cost. These three are per
+    4 ms of flight (a step of "default" and "fast"): at another preset's step they are
+    scaled by dt / 4 ms (`env.unwrapped.cost_per_step`: 0.5 at "half-step"), so that a
+    second of flight costs the same at every fidelity. On touchdown:
     a bonus when |h'| <= v_safe (0.5 m/s), graded so that softer is better,
     touchdown_bonus (1 - touchdown_grading |h'|/v_safe) (100 at rest, 10 at v_safe); else a penalty
     growing with the impact speed, -touchdown_bonus/2 (1 + (|h'| - v_safe)/v_safe) capped
@@ -327,6 +332,10 @@ class RotorGroundEffectEnv(gym.Env):
         self.observation_space = spaces.Box(self.OBS_LOW, self.OBS_HIGH, dtype=np.float32)
         self.sim: Simulation | None = None
         self.sim_dt = step_s(fidelity, self.config.rotor)
+        # the per-step costs (effort, smoothness, step cost) are per default-preset step of
+        # flight: at another preset's step they are scaled by its share of one, so that a
+        # second of flight costs the same at every fidelity and returns compare across them
+        self.cost_per_step = self.sim_dt / step_s("default", self.config.rotor)
         # one frame per step, in flight time (a recorded video plays in real time)
         self.metadata = {**type(self).metadata, "render_fps": round(1.0 / self.sim_dt)}
         self._fig = None
@@ -496,9 +505,9 @@ class RotorGroundEffectEnv(gym.Env):
             else:
                 phi_next = 0.0 if terminated else self._potential(self.h_over_R, self.vz)
                 terms["shaping"] = c.shaping_gamma * phi_next - self._potential(h_before, vz_before)
-            terms["effort"] = -c.effort_weight * max(power, 0.0) / self.hover_power
-            terms["smoothness"] = -c.smoothness_weight * (d_coll / max_step) ** 2
-            terms["step_cost"] = -c.step_cost
+            terms["effort"] = -c.effort_weight * self.cost_per_step * max(power, 0.0) / self.hover_power
+            terms["smoothness"] = -c.smoothness_weight * self.cost_per_step * (d_coll / max_step) ** 2
+            terms["step_cost"] = -c.step_cost * self.cost_per_step
         speed = abs(self.vz)
         success = bool(touchdown and speed <= c.safe_touchdown_m_s)
         if touchdown:

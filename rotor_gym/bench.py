@@ -396,7 +396,7 @@ def run_benchmarks(quick: bool = False, revolutions: float = 10.0) -> dict:
                                  repeats=1 if quick else 5)
     report["hover"] = hover_timing(1.0 if quick else revolutions, quick)
     report["step_profile"] = {name: step_profile(name, steps=20 if quick else 60)
-                              for name in (("fast",) if quick else ("fast", "default", "half-step", "fine"))}
+                              for name in (("fast",) if quick else ("fast", "default", "resolved-tip", "half-step", "fine"))}
     if not quick:
         report["step_profile"]["solver defaults"] = step_profile(None)
     report["ground_effect_cost"] = ground_cost_ratio(quick)

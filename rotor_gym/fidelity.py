@@ -64,6 +64,16 @@ FIDELITIES = {
     # 70 revolutions, against default's -37 / -12 / +4 %), at about 0.4 of real time
     # (docs/fidelity.md, "The step")
     "half-step": _DEFAULT.with_(dpsi_deg=15.0),
+    # default with its tip vortex resolved as half-step's is, at default's 30 deg step: up to
+    # 4 particles a ring (the tip strip's long, narrow rings get 0.18 R cores, against 0.37 R
+    # with 2: its cores follow the ring's length, that is the step) and merging after 5
+    # revolutions of age instead of 3 (a merge group spans merge_steps = 2 steps, 60 deg of
+    # tip vortex at 30 deg, 30 at 15 deg). Over 70 revolutions it is within every accuracy
+    # target (+14 / -1 / -1 / +2 % at 1.5 / 1.0 / 0.75 / 0.6 R, C_T +1.5 %, slope -4.1 %);
+    # either change alone loses the 1.5 R increment, and so do merging after 3 revolutions
+    # and 2-3 particles a ring, while 5 a ring or merging after 6 or never keep it
+    # (docs/fidelity.md, "The tip vortex's resolution"). 1368 particles: 0.8-0.9 of real time.
+    "resolved-tip": _DEFAULT.with_(max_particles_per_ring=4, merge_age_revs=5.0),
     "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,
                            particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 20.0), **_PRESET_WAKE),
     # the "fast" preset before the presets were measured (a 2-revolution wake), kept as the

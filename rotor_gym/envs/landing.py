@@ -293,9 +293,10 @@ class RotorGroundEffectEnv(gym.Env):
     ## Arguments
 
     `gym.make("RotorGroundEffect-v0", fidelity="default", render_mode=None, **LandingConfig fields)`;
-    fidelity is a preset of rotor_gym.fidelity: "fast", "default", "half-step" (default at a
-    15 deg step, 2 ms of flight: slower than real time, and within the accuracy targets at
-    every height), "fine", "short-wake" (a 2-revolution wake; `rotor-gym fidelity` compares
+    fidelity is a preset of rotor_gym.fidelity: "fast", "default", "resolved-tip" (default
+    with its tip vortex resolved: within the accuracy targets at every height, at about 0.9
+    of real time), "half-step" (default at a 15 deg step, 2 ms of flight: within the targets
+    too, at 0.4 of real time), "fine", "short-wake" (a 2-revolution wake; `rotor-gym fidelity` compares
     them), or "bemt", the low-fidelity twin
     (blade elements, lagged momentum inflow, Cheeseman-Bennett ground effect:
     rotor_gym.theory.twin), with the same observations, actions, rewards and dynamics.

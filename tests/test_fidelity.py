@@ -56,6 +56,33 @@ def test_presets_keep_their_own_wake_settings_whatever_the_solver_defaults():
         assert settings.stretching_own_term is True, name
 
 
+@pytest.mark.parametrize("name", ["resolved-tip", "half-step"])
+def test_the_accurate_presets_cut_the_tip_strip_at_its_width(name):
+    """The presets that keep the 1.5 R ground-effect increment (docs/fidelity.md, "The tip
+    vortex's resolution") cut the tip strip's rings into particles about as long as the strip
+    is wide: the young tip particles' cores are overlap x the strip's width (the wake's rings
+    are a few per cent wider than the blade's strip as the tip vortex rolls up), not set by
+    the cap on particles a ring, which at default's 30 deg step with 2 a ring makes them
+    twice that."""
+    import numpy as np
+
+    from rotor_gym.geometry.presets import get_rotor
+    from rotor_gym.solver.uvlm import Simulation
+
+    def tip_cores_over_width(settings):
+        sim = Simulation(get_rotor("caradonna-tung"), 8.0, settings)
+        sim.run(1.5)
+        st = sim.state
+        young = (st.step_index - st.p_birth) < sim.steps_per_revolution
+        tip = st.p_sigma[(st.p_span == settings.n_spanwise - 1) & young]
+        assert tip.size >= sim.steps_per_revolution
+        return tip / (settings.particle_overlap * abs(sim._local(8.0).strip_width_m[-1]))
+
+    ratio = tip_cores_over_width(FIDELITIES[name])
+    assert 1.0 <= ratio.min() and ratio.max() <= 1.15, (ratio.min(), ratio.max())
+    assert np.median(tip_cores_over_width(FIDELITIES["default"])) > 1.8
+
+
 def test_presets_run_long_enough_for_the_start_up_transient():
     for name, settings in FIDELITIES.items():
         revolutions, average = developed_revolutions(settings)

@@ -70,8 +70,8 @@ FIDELITIES = {
     # revolutions of age instead of 3 (a merge group spans merge_steps = 2 steps, 60 deg of
     # tip vortex at 30 deg, 30 at 15 deg). Over 70 revolutions it is within every accuracy
     # target (+14 / -1 / -1 / +2 % at 1.5 / 1.0 / 0.75 / 0.6 R, C_T +1.5 %, slope -4.1 %);
-    # either change alone loses the 1.5 R increment, and so do merging after 3 revolutions
-    # and 2-3 particles a ring, while 5 a ring or merging after 6 or never keep it
+    # 4 a ring merged after 3 revolutions, or 2-3 a ring merged after 3-4 revolutions or
+    # never, lose the 1.5 R increment, while 5 a ring or merging after 6 or never keep it
     # (docs/fidelity.md, "The tip vortex's resolution"). 1368 particles: 0.9-1.0 of real time.
     "resolved-tip": _DEFAULT.with_(max_particles_per_ring=4, merge_age_revs=5.0),
     "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,

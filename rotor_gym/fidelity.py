@@ -28,7 +28,9 @@ from .solver.settings import SolverSettings
 # - float32 particle arithmetic (loads within 1e-6 of float64);
 # - 30 deg azimuth steps for fast and default: the environment's step is one solver step,
 #   4 ms of flight; over 70 revolutions they lose a third of the increment at z/R 1.5, which
-#   a 15 deg step keeps at half the speed (half-step, below; docs/fidelity.md, "The step").
+#   a 15 deg step keeps at half the speed (half-step, below; docs/fidelity.md, "The step"),
+#   and so does the 30 deg step with its tip vortex cut finer and merged later
+#   (resolved-tip, below; docs/fidelity.md, "The tip vortex's resolution").
 # - a relaxation of 0.3 of a step at the preset's own dpsi, i.e. 1 - 0.7^(10/dpsi) per
 #   10 deg (SolverSettings.relaxation is per 10 deg of rotation; half-step keeps default's
 #   rate per unit time, which gave steadier 10-revolution blocks at 15 deg): at the defaults' rate,
@@ -59,8 +61,8 @@ FIDELITIES = {
     "fast": _DEFAULT.with_(merge_age_revs=2.0),
     "default": _DEFAULT,
     # default at half its step (15 deg, 2 ms of flight), its relaxation per unit time kept:
-    # the one preset within the accuracy targets at z/R 1.5, where the 30 deg step's wake
-    # loses a third of the reference's increment (-4 / +1 / +5 % at 1.5 / 1.0 / 0.75 R over
+    # within the accuracy targets at z/R 1.5, where default's wake loses a third of the
+    # reference's increment (-4 / +1 / +5 % at 1.5 / 1.0 / 0.75 R over
     # 70 revolutions, against default's -37 / -12 / +4 %), at about 0.4 of real time
     # (docs/fidelity.md, "The step")
     "half-step": _DEFAULT.with_(dpsi_deg=15.0),

@@ -76,8 +76,13 @@ FIDELITIES = {
     # never, lose the 1.5 R increment, while 5 a ring or merging after 6 or never keep it
     # (docs/fidelity.md, "The tip vortex's resolution"). 1368 particles: 0.9-1.0 of real time.
     "resolved-tip": _DEFAULT.with_(max_particles_per_ring=4, merge_age_revs=5.0),
-    "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_wake_age_revs=8.0, merge_age_revs=5.0,
-                           particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 20.0), **_PRESET_WAKE),
+    # 2 x 8 at 20 deg; up to 12 particles a ring, so that its tip strip, 0.03 R wide, is cut
+    # about as long as wide as resolved-tip's is: with the solver's default of 4 its tip
+    # particles were twice that and it lost a third of the 1.5 R increment (-35 %; with 12
+    # +9 / +5 / +5 / +4 %, C_T -0.9 %, for 8 % more particles; docs/fidelity.md)
+    "fine": SolverSettings(n_chordwise=2, n_spanwise=8, dpsi_deg=20.0, max_particles_per_ring=12,
+                           max_wake_age_revs=8.0, merge_age_revs=5.0, particle_precision="float32",
+                           relaxation=_relaxation_of_one_step(0.3, 20.0), **_PRESET_WAKE),
     # the "fast" preset before the presets were measured (a 2-revolution wake), kept as the
     # example of what a short wake loses (the PPO policies of before were trained on it)
     "short-wake": SolverSettings(n_chordwise=1, n_spanwise=5, dpsi_deg=30.0, max_particles_per_ring=2,

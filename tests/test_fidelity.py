@@ -56,31 +56,45 @@ def test_presets_keep_their_own_wake_settings_whatever_the_solver_defaults():
         assert settings.stretching_own_term is True, name
 
 
-@pytest.mark.parametrize("name", ["resolved-tip", "half-step"])
-def test_the_accurate_presets_cut_the_tip_strip_at_its_width(name):
-    """The presets that keep the 1.5 R ground-effect increment (docs/fidelity.md, "The tip
-    vortex's resolution") cut the tip strip's rings into particles about as long as the strip
-    is wide: the young tip particles' cores are overlap x the strip's width (the wake's rings
-    are a few per cent wider than the blade's strip as the tip vortex rolls up), not set by
-    the cap on particles a ring, which at default's 30 deg step with 2 a ring makes them
-    twice that."""
-    import numpy as np
-
+def _young_tip_cores(settings):
+    """The cores of the particles younger than a revolution in the tip strip, 1.5
+    revolutions into an 8 deg hover."""
     from rotor_gym.geometry.presets import get_rotor
     from rotor_gym.solver.uvlm import Simulation
 
-    def tip_cores_over_width(settings):
-        sim = Simulation(get_rotor("caradonna-tung"), 8.0, settings)
-        sim.run(1.5)
-        st = sim.state
-        young = (st.step_index - st.p_birth) < sim.steps_per_revolution
-        tip = st.p_sigma[(st.p_span == settings.n_spanwise - 1) & young]
-        assert tip.size >= sim.steps_per_revolution
-        return tip / (settings.particle_overlap * abs(sim._local(8.0).strip_width_m[-1]))
+    sim = Simulation(get_rotor("caradonna-tung"), 8.0, settings)
+    sim.run(1.5)
+    st = sim.state
+    young = (st.step_index - st.p_birth) < sim.steps_per_revolution
+    tip = st.p_sigma[(st.p_span == settings.n_spanwise - 1) & young]
+    assert tip.size >= sim.steps_per_revolution
+    return tip
 
-    ratio = tip_cores_over_width(FIDELITIES[name])
-    assert 1.0 <= ratio.min() and ratio.max() <= 1.15, (ratio.min(), ratio.max())
-    assert np.median(tip_cores_over_width(FIDELITIES["default"])) > 1.8
+
+@pytest.mark.parametrize("name", ["resolved-tip", "half-step", "fine"])
+def test_the_accurate_presets_cut_the_tip_strip_by_the_rule_not_the_cap(name):
+    """The presets that keep the 1.5 R ground-effect increment (docs/fidelity.md, "The tip
+    vortex's resolution") cut the tip strip's rings into particles about as long as they are
+    wide, ceil(length / width) of them, without reaching the cap on particles a ring: their
+    young tip particles' cores are the same with twice the cap, within 5 % (half-step's 2 a
+    ring reach the cap in some of its tip rings, whose cores come out 4 % above the rule's;
+    resolved-tip's within 0.3 %), where at default's step doubling the cap halves them."""
+    import numpy as np
+
+    settings = FIDELITIES[name]
+    doubled = settings.with_(max_particles_per_ring=2 * settings.max_particles_per_ring)
+    assert np.median(_young_tip_cores(doubled)) == pytest.approx(np.median(_young_tip_cores(settings)), rel=0.05)
+
+
+def test_defaults_cap_sets_its_tip_cores_at_30_deg():
+    """At default's 30 deg step its cap of 2 particles a ring binds in the tip strip:
+    doubling the cap halves the young tip particles' cores (0.37 R to 0.18 R)."""
+    import numpy as np
+
+    default = FIDELITIES["default"]
+    capped = np.median(_young_tip_cores(default))
+    finer = np.median(_young_tip_cores(default.with_(max_particles_per_ring=4)))
+    assert finer == pytest.approx(capped / 2, rel=0.05)
 
 
 def test_presets_run_long_enough_for_the_start_up_transient():

@@ -143,6 +143,14 @@ class SolverSettings:
         keeps their total strength and centre of vorticity (rotor_gym/wake/merge.py): a
         multi-resolution wake whose far part, which sets the inflow and the wall jet, costs
         a fraction of the near wake. Off at the defaults; the fidelity presets use it.
+    inboard_merge_age_revs = None
+        With a wake age in revolutions, the particles of every strip but the outermost (the
+        inboard sheet, the hub strip included) merge at this age, and the outermost strip's,
+        which roll up into the tip vortex, at merge_age_revs (None there: never). The
+        inboard sheet's vorticity is spread over the span and carried down fast through the
+        disk; the tip vortex is a concentrated line, and the ground-effect increment at
+        z/R 1.5 needs it resolved for several revolutions (docs/fidelity.md). None: every
+        strip merges at merge_age_revs.
     particle_precision = 'float64'
         Arithmetic of the particle kernel, the dominant cost: 'float32' runs about twice
         the interactions per second; from the same developed wake the loads stay within
@@ -202,6 +210,7 @@ class SolverSettings:
     root_vortex: str = "hub"
     ground_removal_core_fraction: float = 0.5
     merge_age_revs: float | None = None
+    inboard_merge_age_revs: float | None = None
     merge_steps: int = 2
     particle_precision: str = "float64"
     particle_summation: str = "auto"
@@ -246,6 +255,8 @@ class SolverSettings:
         _checks.in_range("ground_removal_core_fraction", self.ground_removal_core_fraction, 0.0, 10.0)
         if self.merge_age_revs is not None:
             _checks.in_range("merge_age_revs", self.merge_age_revs, 0.0, 1000.0)
+        if self.inboard_merge_age_revs is not None:
+            _checks.in_range("inboard_merge_age_revs", self.inboard_merge_age_revs, 0.0, 1000.0)
         _checks.integer("merge_steps", self.merge_steps, 2, 1000)
         _checks.choice("particle_precision", self.particle_precision, PRECISIONS)
         _checks.choice("particle_summation", self.particle_summation, SUMMATIONS)

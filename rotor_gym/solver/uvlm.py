@@ -764,8 +764,10 @@ class Simulation:
         if born:
             p = p.append(born)
         n_merged = st.n_merged
-        if s.merge_age_revs is not None and self.omega > 0 and p.sigma.shape[0]:
-            p, removed = merge_particles(n + 1, self.steps_per_revolution, s.merge_age_revs, s.merge_steps, p)
+        merging = s.merge_age_revs is not None or s.inboard_merge_age_revs is not None
+        if merging and self.omega > 0 and p.sigma.shape[0]:
+            p, removed = merge_particles(n + 1, self.steps_per_revolution, s.merge_age_revs, s.merge_steps, p,
+                                         s.inboard_merge_age_revs, s.n_spanwise - 1)
             n_merged += removed * self._copies
         clock.mark("shedding and conversion to particles")
         n_pruned, n_ground = st.n_pruned, st.n_ground_removed

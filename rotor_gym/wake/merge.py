@@ -26,7 +26,8 @@ import numpy as np
 from numba import njit
 
 
-def _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, sigma, birth, blade, span, merged):
+def _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, sigma, birth, blade, span, merged,
+           inboard_age_revs, tip_span):
     """(the slots of the merged particles, the mask of the particles that stay, their new
     (positions, strengths, cores, births)), or None when nothing merges."""
     if sigma.shape[0] == 0:
@@ -35,7 +36,8 @@ def _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, s
     found, slot, keep, centre, new_alpha, new_sigma, new_birth = _merged_groups(
         int(step_index), int(steps_per_rev), float(merge_age_revs), int(merge_steps), np.asarray(pos, dtype=f8),
         np.asarray(alpha, dtype=f8), np.asarray(sigma, dtype=f8), np.asarray(birth, dtype=f8),
-        np.asarray(blade, dtype=np.int64), np.asarray(span, dtype=np.int64), np.asarray(merged, dtype=np.bool_))
+        np.asarray(blade, dtype=np.int64), np.asarray(span, dtype=np.int64), np.asarray(merged, dtype=np.bool_),
+        float(inboard_age_revs), int(tip_span))
     if not found:
         return None
     return slot, keep, (centre, new_alpha, new_sigma, new_birth)
@@ -43,10 +45,11 @@ def _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, s
 
 @njit(cache=True, nogil=True)
 def _merged_groups(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, alpha, sigma, birth, blade, span,
-                   merged):
+                   merged, inboard_age_revs, tip_span):
     """The merge, compiled without fast-math: every sum runs over a group's members in the
     particles' order from 0.0, as np.bincount's did, and each value is rounded as the numpy
-    expressions were, so runs repeat their bits."""
+    expressions were, so runs repeat their bits. Particles of strip tip_span (and any
+    outboard of it) merge at merge_age_revs, the others at inboard_age_revs."""
     n = sigma.shape[0]
     group = np.empty(n, np.int64)
     ready = np.zeros(n, np.bool_)
@@ -54,8 +57,9 @@ def _merged_groups(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, 
     for i in range(n):
         group[i] = np.int64(math.floor(birth[i] / merge_steps))
         # a group is complete once its last possible member has left the trailing edge;
-        # it is merged when that member is merge_age_revs old
-        ready[i] = (not merged[i]) and (step_index - (group[i] + 1) * merge_steps >= merge_age_revs * steps_per_rev)
+        # it is merged when that member is its strip's merge age old
+        age = merge_age_revs if span[i] >= tip_span else inboard_age_revs
+        ready[i] = (not merged[i]) and (step_index - (group[i] + 1) * merge_steps >= age * steps_per_rev)
         if ready[i]:
             k += 1
     none = (False, np.zeros(0, np.int64), np.ones(n, np.bool_), np.zeros((3, 0)), np.zeros((3, 0)), np.zeros(0),
@@ -126,16 +130,30 @@ def _merged_groups(step_index, steps_per_rev, merge_age_revs, merge_steps, pos, 
     return True, slot, keep, centre, new_alpha, new_sigma, new_birth
 
 
-def merge_particles(step_index: int, steps_per_rev: int, merge_age_revs: float, merge_steps: int, p):
+def merge_particles(step_index: int, steps_per_rev: int, merge_age_revs: float, merge_steps: int, p,
+                    inboard_merge_age_revs: float | None = None, tip_span: int | None = None):
     """Merge the groups of particles p (a ParticleArrays, wake/particles.py) that have just
     become old enough: (the particles after merging, the number removed).
+
+    With inboard_merge_age_revs, the particles of the strips inboard of strip tip_span (the
+    outermost strip: n_spanwise - 1; the hub strip is -1) merge at that age and those of
+    strip tip_span at merge_age_revs (None: never); without it every strip merges at
+    merge_age_revs.
 
     Particles already the result of a merge (p.merged) stay as they are. Particles keep
     their order, merged ones take the place of their group's first member, so the result
     is deterministic. A merged particle starts a new velocity history (it is a new element
     for the multistep integrators); the others keep theirs."""
+    if inboard_merge_age_revs is None:
+        inboard, tip_span = merge_age_revs, 0
+    elif tip_span is None:
+        raise ValueError("merge_particles: inboard_merge_age_revs needs tip_span, the outermost strip's index")
+    else:
+        inboard = inboard_merge_age_revs
+    if merge_age_revs is None:
+        merge_age_revs = math.inf
     found = _merge(step_index, steps_per_rev, merge_age_revs, merge_steps, p.pos, p.alpha, p.sigma, p.birth,
-                   p.blade, p.span, p.merged)
+                   p.blade, p.span, p.merged, inboard, tip_span)
     if found is None:
         return p, 0
     slot, keep, values = found

@@ -52,6 +52,31 @@ def test_nothing_merges_before_its_age_and_merged_particles_stay():
     assert removed == 0
 
 
+def test_inboard_strips_merge_at_their_own_age_and_the_tip_strip_at_its():
+    # strips 0, 1 inboard and 2 the tip strip; at step 60 with groups of 4 steps, 12 steps a
+    # revolution: a group is ready at age a once 60 - 4 (g + 1) >= 12 a
+    p = _particles(600, seed=1)
+    birth, span = p.birth, p.span
+    group = np.floor(birth / 4).astype(int)
+    out, removed = merge_particles(60, 12, 3.0, 4, p, inboard_merge_age_revs=1.0, tip_span=2)
+    inboard_ready = (span < 2) & (60 - (group + 1) * 4 >= 12)
+    tip_ready = (span == 2) & (60 - (group + 1) * 4 >= 36)
+    assert inboard_ready.sum() > 50 and tip_ready.sum() > 20 and ((span == 2) & ~tip_ready).sum() > 50
+    groups = {(g, b, s) for g, b, s, r in zip(group, p.blade, span, inboard_ready | tip_ready) if r}
+    assert removed == (inboard_ready | tip_ready).sum() - len(groups)
+    # the tip strip's particles younger than 3 revolutions are kept as they were
+    young_tip = (span == 2) & ~tip_ready
+    kept = ~out.merged
+    assert np.array_equal(np.sort(out.birth[kept & (out.span == 2)]), np.sort(birth[young_tip]))
+    np.testing.assert_allclose(out.alpha.sum(axis=1), p.alpha.sum(axis=1), rtol=0, atol=1e-12)
+    # without an inboard age every strip merges at merge_age_revs, as before
+    a, _ = merge_particles(60, 12, 1.0, 4, p)
+    b, _ = merge_particles(60, 12, 1.0, 4, p, inboard_merge_age_revs=1.0, tip_span=2)
+    np.testing.assert_array_equal(a.pos, b.pos)
+    with pytest.raises(ValueError, match="tip_span"):
+        merge_particles(60, 12, 1.0, 4, p, inboard_merge_age_revs=1.0)
+
+
 def test_the_solver_merges_old_particles():
     settings = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_wake_age_revs=4.0, merge_age_revs=1.0)
     sim = Simulation(get_rotor("caradonna-tung"), 8.0, settings)
@@ -60,6 +85,12 @@ def test_the_solver_merges_old_particles():
     plain.run(3.0)
     assert sim.n_merged > 0 and sim.n_particles < plain.n_particles
     assert np.all(np.isfinite(sim.p_alpha)) and np.any(sim.p_merged)
+    # an inboard merge age with the tip strip never merged: only inboard particles merge
+    inboard = Simulation(get_rotor("caradonna-tung"), 8.0, settings.with_(merge_age_revs=None,
+                                                                          inboard_merge_age_revs=1.0))
+    inboard.run(3.0)
+    merged_spans = inboard.state.particles.span[inboard.state.particles.merged]
+    assert inboard.n_merged > 0 and merged_spans.size and merged_spans.max() < settings.n_spanwise - 1
 
 
 def test_merge_settings_are_validated():
@@ -67,3 +98,5 @@ def test_merge_settings_are_validated():
         SolverSettings(merge_steps=1)
     with pytest.raises(ValueError, match="merge_age_revs"):
         SolverSettings(merge_age_revs=-1.0)
+    with pytest.raises(ValueError, match="inboard_merge_age_revs"):
+        SolverSettings(inboard_merge_age_revs=-0.5)

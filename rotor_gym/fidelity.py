@@ -21,20 +21,24 @@ from .solver.settings import SolverSettings
 #   within 4 % on C_T and 15 % on the increments at z/R 1.0 and 0.75, over the protocol's
 #   10-revolution means and over 30-revolution ones; 1 x 3 is 13 % high, and 1 x 5, 6 and 8
 #   are 6-9 % high (the 30 deg step's bias, which 4 strips partly cancel);
-# - particles merged after 3 revolutions of age (default) or 2 (fast): with projection, merging
-#   earlier than 5 revolutions moves C_T by less than 2 % and the increments at 1.0 and 0.75 R
-#   by less than the presets' scatter, for 23 % / 35 % fewer particles (with the magnitude
-#   relaxation of before, merging after 3 revolutions had lowered the long-run C_T by 5 %);
+# - a multi-resolution wake (wake/merge.py): the tip strip's particles merged after 5
+#   revolutions of age, the inboard strips' after 1 (default) or 0.5 (fast). Merging every
+#   strip after 3 revolutions (coarse-tip, the default before) or 2 (the fast of before) moved
+#   C_T by less than 2 % but, with 2 particles a ring, lost a third of the increment at
+#   z/R 1.5; with the tip strip cut by its width and kept 5 revolutions, merging the inboard
+#   sheet after 0.5-3 revolutions keeps every figure within the targets
+#   (docs/fidelity.md, "The inboard sheet merged early");
 # - float32 particle arithmetic (loads within 1e-6 of float64);
 # - 30 deg azimuth steps for fast and default: the environment's step is one solver step,
-#   4 ms of flight; over 70 revolutions they lose a third of the increment at z/R 1.5, which
-#   a 15 deg step keeps at half the speed (half-step, below; docs/fidelity.md, "The step"),
-#   and so does the 30 deg step with its tip vortex cut finer and merged later
-#   (resolved-tip, below; docs/fidelity.md, "The tip vortex's resolution").
+#   4 ms of flight; with the tip strip capped at 2 particles a ring they lose a third of the
+#   increment at z/R 1.5 (coarse-tip), which a 15 deg step keeps at half the speed
+#   (half-step, below; docs/fidelity.md, "The step"), and so does the 30 deg step with its
+#   tip vortex cut finer and merged later (resolved-tip, default, fast; docs/fidelity.md,
+#   "The tip vortex's resolution").
 # - a relaxation of 0.3 of a step at the preset's own dpsi, i.e. 1 - 0.7^(10/dpsi) per
-#   10 deg (SolverSettings.relaxation is per 10 deg of rotation; half-step keeps default's
+#   10 deg (SolverSettings.relaxation is per 10 deg of rotation; half-step keeps coarse-tip's
 #   rate per unit time, which gave steadier 10-revolution blocks at 15 deg): at the defaults' rate,
-#   0.3 per 10 deg (0.66 a step at 30 deg), C_T fell 7.4 % (default), 4.6 % (fast) and
+#   0.3 per 10 deg (0.66 a step at 30 deg), C_T fell 7.4 % (coarse-tip), 4.6 % (the fast of before) and
 #   12.5 % (fine) below the reference, against +0.9 %, +1.0 % and -7.2 % (docs/fidelity.md),
 #   with the magnitude relaxation; with projection the defaults' rate takes 10-35 % more off
 #   the increments of 1 x 4 and 1 x 5 (preset_candidates.json).
@@ -52,21 +56,37 @@ def _relaxation_of_one_step(fraction: float, dpsi_deg: float) -> float:
 # the presets are measured against them (docs/fidelity.md).
 _PRESET_WAKE = dict(wake_core_over_chord=None, core_growth=False, stretching_own_term=True)
 
-_DEFAULT = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
-                          max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=3.0,
-                          particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0),
-                          **_PRESET_WAKE)
+# 1 x 4 at 30 deg, 2 particles a ring at most, every strip merged after 3 revolutions: the
+# `default` preset until the inboard merge (0521382 and before; the shipped agents were
+# trained on it), kept as `coarse-tip`. At 30 deg its cap of 2 a ring binds in the tip strip.
+_COARSE_TIP = SolverSettings(n_chordwise=1, n_spanwise=4, dpsi_deg=30.0, max_particles_per_ring=2,
+                             max_wake_age_revs=8.0, wake_fade_revs=0.5, merge_age_revs=3.0,
+                             particle_precision="float32", relaxation=_relaxation_of_one_step(0.3, 30.0),
+                             **_PRESET_WAKE)
 
 FIDELITIES = {
-    "fast": _DEFAULT.with_(merge_age_revs=2.0),
-    "default": _DEFAULT,
-    # default at half its step (15 deg, 2 ms of flight), its relaxation per unit time kept:
-    # within the accuracy targets at z/R 1.5, where default's wake loses a third of the
+    # default's lattice and step with its tip strip cut into at most 3 particles a ring, the
+    # inboard strips merged after half a revolution and merge groups of 3 steps: over 70
+    # revolutions C_T +1.5 %, increments +1 / -5 / -2 / +4 % at 1.5 / 1.0 / 0.75 / 0.6 R, slope
+    # -4.4 % (fast's targets are 10 % and 30 %); 2 a ring loses the 1.5 R increment
+    # (docs/fidelity.md, "The inboard sheet merged early")
+    "fast": _COARSE_TIP.with_(max_particles_per_ring=3, merge_age_revs=5.0, inboard_merge_age_revs=0.5,
+                              merge_steps=3),
+    # 1 x 4 at 30 deg (the environment's step, 4 ms of flight) with the tip vortex resolved
+    # (up to 4 particles a ring, so that the tip strip's rings are cut by their length and
+    # width, not by the cap, and merged only after 5 revolutions) and the inboard sheet merged
+    # after one revolution, two blade passages below the disk. Over 70 revolutions C_T +1.8 %,
+    # increments -4 / -8 / -5 / -1 % at 1.5 / 1.0 / 0.75 / 0.6 R, slope -5.4 %; the inboard
+    # merge anywhere from 0.5 to 3 revolutions keeps every figure within the targets, and it
+    # takes a third of the particles off resolved-tip's (docs/fidelity.md).
+    "default": _COARSE_TIP.with_(max_particles_per_ring=4, merge_age_revs=5.0, inboard_merge_age_revs=1.0),
+    # coarse-tip at half its step (15 deg, 2 ms of flight), its relaxation per unit time kept:
+    # within the accuracy targets at z/R 1.5, where coarse-tip's wake loses a third of the
     # reference's increment (-4 / +1 / +5 % at 1.5 / 1.0 / 0.75 R over
-    # 70 revolutions, against default's -37 / -12 / +4 %), at about 0.4 of real time
+    # 70 revolutions, against coarse-tip's -37 / -12 / +4 %), at about 0.4 of real time
     # (docs/fidelity.md, "The step")
-    "half-step": _DEFAULT.with_(dpsi_deg=15.0),
-    # default with its tip vortex resolved as half-step's is, at default's 30 deg step: up to
+    "half-step": _COARSE_TIP.with_(dpsi_deg=15.0),
+    # coarse-tip with its tip vortex resolved as half-step's is, at the 30 deg step: up to
     # 4 particles a ring (the tip strip's long, narrow rings get 0.18 R cores, against 0.37 R
     # with 2: its cores follow the ring's length, that is the step) and merging after 5
     # revolutions of age instead of 3 (a merge group spans merge_steps = 2 steps, 60 deg of
@@ -74,8 +94,12 @@ FIDELITIES = {
     # target (+14 / -1 / -1 / +2 % at 1.5 / 1.0 / 0.75 / 0.6 R, C_T +1.5 %, slope -4.1 %);
     # 4 a ring merged after 3 revolutions, or 2-3 a ring merged after 3-4 revolutions or
     # never, lose the 1.5 R increment, while 5 a ring or merging after 6 or never keep it
-    # (docs/fidelity.md, "The tip vortex's resolution"). 1368 particles: 0.9-1.0 of real time.
-    "resolved-tip": _DEFAULT.with_(max_particles_per_ring=4, merge_age_revs=5.0),
+    # (docs/fidelity.md, "The tip vortex's resolution"). 1368 particles: 0.9-1.0 of real
+    # time; default is this with the inboard strips merged after one revolution.
+    "resolved-tip": _COARSE_TIP.with_(max_particles_per_ring=4, merge_age_revs=5.0),
+    # the default preset before the inboard merge, on which the shipped agents were trained:
+    # -37 / -12 / +4 / +7 % at 1.5 / 1.0 / 0.75 / 0.6 R, C_T +2.4 %, slope -2.9 %
+    "coarse-tip": _COARSE_TIP,
     # 2 x 8 at 20 deg; up to 12 particles a ring, so that its tip strip, 0.03 R wide, is cut
     # about as long as wide as resolved-tip's is: with the solver's default of 4 its tip
     # particles were twice that and it lost a third of the 1.5 R increment (-35 %; with 12

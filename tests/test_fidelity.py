@@ -71,14 +71,15 @@ def _young_tip_cores(settings):
     return tip
 
 
-@pytest.mark.parametrize("name", ["resolved-tip", "half-step", "fine"])
+@pytest.mark.parametrize("name", ["default", "resolved-tip", "half-step", "fine"])
 def test_the_accurate_presets_cut_the_tip_strip_by_the_rule_not_the_cap(name):
     """The presets that keep the 1.5 R ground-effect increment (docs/fidelity.md, "The tip
     vortex's resolution") cut the tip strip's rings into particles about as long as they are
     wide, ceil(length / width) of them, without reaching the cap on particles a ring: their
     young tip particles' cores are the same with twice the cap, within 5 % (half-step's 2 a
     ring reach the cap in some of its tip rings, whose cores come out 4 % above the rule's;
-    resolved-tip's within 0.3 %), where at default's step doubling the cap halves them."""
+    resolved-tip's within 0.3 %), where at coarse-tip's, the default before, doubling the cap
+    halves them."""
     import numpy as np
 
     settings = FIDELITIES[name]
@@ -86,14 +87,14 @@ def test_the_accurate_presets_cut_the_tip_strip_by_the_rule_not_the_cap(name):
     assert np.median(_young_tip_cores(doubled)) == pytest.approx(np.median(_young_tip_cores(settings)), rel=0.05)
 
 
-def test_defaults_cap_sets_its_tip_cores_at_30_deg():
-    """At default's 30 deg step its cap of 2 particles a ring binds in the tip strip:
+def test_coarse_tips_cap_sets_its_tip_cores_at_30_deg():
+    """At coarse-tip's 30 deg step its cap of 2 particles a ring binds in the tip strip:
     doubling the cap halves the young tip particles' cores (0.37 R to 0.18 R)."""
     import numpy as np
 
-    default = FIDELITIES["default"]
-    capped = np.median(_young_tip_cores(default))
-    finer = np.median(_young_tip_cores(default.with_(max_particles_per_ring=4)))
+    coarse = FIDELITIES["coarse-tip"]
+    capped = np.median(_young_tip_cores(coarse))
+    finer = np.median(_young_tip_cores(coarse.with_(max_particles_per_ring=4)))
     assert finer == pytest.approx(capped / 2, rel=0.05)
 
 

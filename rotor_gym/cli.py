@@ -451,7 +451,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     f = sub.add_parser("fidelity", help="each fidelity preset against the solver at its defaults: C_T, ground "
                                         "effect, collective slope, sink-rate response, env steps/s")
-    f.add_argument("--presets", default="fast,default,resolved-tip,half-step,fine", help="comma-separated preset names")
+    f.add_argument("--presets", default="fast,default,coarse-tip,resolved-tip,half-step,fine", help="comma-separated preset names")
     f.add_argument("--reference-revolutions", type=float, default=20.0,
                    help="length of each solver-defaults run (mean of its last 10 revolutions)")
     f.add_argument("--reference-json", metavar="FILE",

@@ -22,7 +22,7 @@ from .solver.settings import SolverSettings
 #   10-revolution means and over 30-revolution ones; 1 x 3 is 13 % high, and 1 x 5, 6 and 8
 #   are 6-9 % high (the 30 deg step's bias, which 4 strips partly cancel);
 # - a multi-resolution wake (wake/merge.py): the tip strip's particles merged after 5
-#   revolutions of age, the inboard strips' after 1 (default) or 0.5 (fast). Merging every
+#   revolutions of age, the inboard strips' after half a revolution. Merging every
 #   strip after 3 revolutions (coarse-tip, the default before) or 2 (the fast of before) moved
 #   C_T by less than 2 % but, with 2 particles a ring, lost a third of the increment at
 #   z/R 1.5; with the tip strip cut by its width and kept 5 revolutions, merging the inboard
@@ -75,11 +75,13 @@ FIDELITIES = {
     # 1 x 4 at 30 deg (the environment's step, 4 ms of flight) with the tip vortex resolved
     # (up to 4 particles a ring, so that the tip strip's rings are cut by their length and
     # width, not by the cap, and merged only after 5 revolutions) and the inboard sheet merged
-    # after one revolution, two blade passages below the disk. Over 70 revolutions C_T +1.8 %,
-    # increments -4 / -8 / -5 / -1 % at 1.5 / 1.0 / 0.75 / 0.6 R, slope -5.4 %; the inboard
-    # merge anywhere from 0.5 to 3 revolutions keeps every figure within the targets, and it
-    # takes a third of the particles off resolved-tip's (docs/fidelity.md).
-    "default": _COARSE_TIP.with_(max_particles_per_ring=4, merge_age_revs=5.0, inboard_merge_age_revs=1.0),
+    # after half a revolution, one blade passage. Over 70 revolutions C_T +1.7 %, increments
+    # -3 / -7 / -3 / +1 % at 1.5 / 1.0 / 0.75 / 0.6 R, slope -4.7 %; merging the inboard sheet
+    # at any age from 0 to 3 revolutions keeps every figure within the targets (C_T +1.3 to
+    # +2.2 %, 1.5 R -11 to +7 %), and at half a revolution it takes a third of the particles
+    # off resolved-tip's (934 against 1368 out of ground effect; docs/fidelity.md, "The
+    # inboard sheet merged early").
+    "default": _COARSE_TIP.with_(max_particles_per_ring=4, merge_age_revs=5.0, inboard_merge_age_revs=0.5),
     # coarse-tip at half its step (15 deg, 2 ms of flight), its relaxation per unit time kept:
     # within the accuracy targets at z/R 1.5, where coarse-tip's wake loses a third of the
     # reference's increment (-4 / +1 / +5 % at 1.5 / 1.0 / 0.75 R over
@@ -95,7 +97,7 @@ FIDELITIES = {
     # 4 a ring merged after 3 revolutions, or 2-3 a ring merged after 3-4 revolutions or
     # never, lose the 1.5 R increment, while 5 a ring or merging after 6 or never keep it
     # (docs/fidelity.md, "The tip vortex's resolution"). 1368 particles: 0.9-1.0 of real
-    # time; default is this with the inboard strips merged after one revolution.
+    # time; default is this with the inboard strips merged after half a revolution.
     "resolved-tip": _COARSE_TIP.with_(max_particles_per_ring=4, merge_age_revs=5.0),
     # the default preset before the inboard merge, on which the shipped agents were trained:
     # -37 / -12 / +4 / +7 % at 1.5 / 1.0 / 0.75 / 0.6 R, C_T +2.4 %, slope -2.9 %

@@ -27,7 +27,7 @@ FLIGHT_STEPS = episode_steps("default")  # 8 s of flight in 4 ms solver steps: 2
 # solver step (its design) on -v0, to one decimal (agents/results/baselines.json;
 # tests/agents/test_agents.py holds the two together): "solved" is at least as good as the
 # shipped controller.
-REWARD_THRESHOLD = 81.6  # PD: 81.64 (db8d50b)
+REWARD_THRESHOLD = 80.6  # PD: 80.60 (84fea25; 81.64 at db8d50b on the default of then, coarse-tip)
 
 _SPECS = {
     ENV_ID: dict(max_episode_steps=FLIGHT_STEPS, kwargs={"fidelity": "default"}),

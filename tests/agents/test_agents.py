@@ -213,7 +213,9 @@ def test_report_merges_tables_of_the_same_seeds_only(tmp_path):
 def test_the_shipped_policy_still_lands_softly_in_this_environment(task):
     """The shipped model (seed 0 trained in calm air, then in gusts: ppo_seed0_gusts) against
     the current environment, calm and in the harder variant: a change to the physics or the
-    observations that the policy was not trained for shows up here."""
+    observations that the policy was not trained for shows up here. It was trained on the
+    `default` preset of its commits, `coarse-tip` now, and is flown on today's `default`
+    (the tip vortex resolved, the inboard sheet merged early), which it has not seen."""
     from pathlib import Path
 
     from rotor_gym.evaluation import SB3Policy
@@ -231,7 +233,7 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment(task):
 
 
 def test_the_shipped_policy_lands_at_half_the_step():
-    """The shipped model, trained at default's 30 deg step, flown at half-step (15 deg, the
+    """The shipped model, trained at coarse-tip's 30 deg step, flown at half-step (15 deg, the
     preset that carries the ground effect at z/R 1.5) with its decisions' flight time kept:
     it still touches down softly."""
     from pathlib import Path

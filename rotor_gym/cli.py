@@ -303,6 +303,16 @@ def cmd_bench(args):
 def cmd_fidelity(args):
     from .fidelity import fidelity_table, plot_fidelity
 
+    if args.replot:
+        if not args.plot:
+            raise ValueError("--replot needs --plot FILE.png: it only draws an earlier record")
+        with open(args.replot) as f:
+            table = json.load(f)
+        if "presets" not in table or "reference" not in table:
+            raise ValueError(f"replot={args.replot!r} is not a `rotor-gym fidelity --json` record (no presets and reference)")
+        plot_fidelity(table, args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
+        return 0
     names = [n.strip() for n in args.presets.split(",") if n.strip()]
     reference = None
     if args.reference_json:
@@ -458,6 +468,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="take the solver-defaults reference from an earlier `rotor-gym fidelity --json`")
     f.add_argument("--json", action="store_true", help="print one JSON object")
     f.add_argument("--plot", metavar="FILE.png", help="error against steps/s")
+    f.add_argument("--replot", metavar="FILE.json", help="only draw --plot from an earlier `--json` record")
     f.set_defaults(func=cmd_fidelity)
 
     c = sub.add_parser("compare", help="C_T of momentum theory, BEMT, the prescribed wake and the vorton wake "

@@ -306,14 +306,13 @@ def plot_fidelity(table: dict, path) -> None:
     series.append(("collective slope", lambda e: e["collective_slope"]))
     for label, get in series:
         ax.plot(rate, [100 * abs(get(table["presets"][n]["error"])) for n in names], "o", label=label)
-    previous = None
-    for n, x in sorted(zip(names, rate), key=lambda p: p[1]):
-        # presets within 20 % in speed are labelled one above the other
-        low = previous is not None and x < 1.2 * previous[0] and not previous[1]
-        ax.annotate(n, (x, 0), textcoords="offset points", xytext=(0, -24 if low else -14), ha="center")
-        previous = (x, low)
+    for n, x in zip(names, rate):
+        # each preset named above its largest error (presets close in speed differ there)
+        errors = [100 * abs(get(table["presets"][n]["error"])) for _, get in series]
+        ax.vlines(x, min(errors), max(errors), color="0.75", lw=0.8, zorder=0)
+        ax.annotate(n, (x, max(errors)), textcoords="offset points", xytext=(0, 6), ha="center", fontsize=8)
     ax.axvline(1.0, color="0.6", lw=0.8, ls="--")
-    ax.text(1.0, ax.get_ylim()[1] * 0.95, " real time", color="0.4", va="top")
+    ax.text(1.0, ax.get_ylim()[1] * 0.6, " real time", color="0.4", va="top")
     ax.set_xscale("log")
     ax.set_xlabel("RotorGroundEffect-v0 flight seconds per wall second (random actions)")
     ax.set_ylabel("|error| against the solver defaults (%)")

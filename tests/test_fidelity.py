@@ -133,6 +133,14 @@ def test_fidelity_command_against_a_stored_reference(tmp_path, capsys):
     # 0.064 at z/R = 1 against the defaults' 0.125)
     assert row["CT_oge"] > 1.2 * 0.0046
     assert row["T_over_T_oge"]["1"] - 1.0 < 0.7 * (1.12 - 1.0)
+    # the record draws again without running anything; --replot without --plot is refused
+    record = tmp_path / "fidelity.json"
+    record.write_text(json.dumps(table))
+    again = tmp_path / "again.png"
+    assert main(["fidelity", "--replot", str(record), "--plot", str(again)]) == 0 and again.stat().st_size > 0
+    assert main(["fidelity", "--replot", str(record)]) == 2
+    assert main(["fidelity", "--replot", str(path), "--plot", str(again)]) == 2
+    assert "replot" in capsys.readouterr().err
 
 
 def test_fidelity_command_refuses_a_reference_without_ct(tmp_path, capsys):

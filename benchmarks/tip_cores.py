@@ -1,7 +1,7 @@
 """The cores the wake's particles are born with, strip by strip, for several time steps and
 sub-particle caps.
 
-    python benchmarks/tip_cores.py OUT.json [--collective 5] [--revolutions 6] \
+    python benchmarks/tip_cores.py OUT.json [--collective 5] [--revolutions 6] [--base PRESET] \
         [--case DPSI:MAX_PARTICLES_PER_RING ...] [--change NAME=VALUE[,NAME=VALUE...]]
 
 A ring of the wake buffer becomes up to `max_particles_per_ring` particles along the stream,
@@ -10,8 +10,9 @@ each with the core overlap x max(its length along the stream, the ring's width)
 decides: their cores follow the azimuth step. This script runs the Caradonna-Tung rotor for
 each case (--change: SolverSettings fields as in benchmarks/sensitivity.py, applied to every
 case) and records, for the three outermost strips, the cores of the particles younger than a
-revolution (median and 5th-95th percentiles, in tip chords). The record carries the command,
-the machine and the source revision.
+revolution (median and 5th-95th percentiles, in tip chords). The cases start from the
+solver's defaults, or with --base from a fidelity preset's settings (rotor_gym.fidelity). The
+record carries the command, the machine and the source revision.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import sys
 import numpy as np
 
 from rotor_gym.bench import machine, source_revision
+from rotor_gym.fidelity import FIDELITIES
 from rotor_gym.geometry.presets import get_rotor
 from rotor_gym.io.files import write_json
 from rotor_gym.solver.settings import SolverSettings
@@ -46,16 +48,19 @@ def main(argv=None) -> int:
     p.add_argument("--revolutions", type=float, default=6.0)
     p.add_argument("--case", nargs="+", default=list(CASES), help="DPSI:MAX_PARTICLES_PER_RING")
     p.add_argument("--change", default="defaults")
+    p.add_argument("--base", choices=sorted(FIDELITIES), help="a fidelity preset's settings instead of the defaults")
     args = p.parse_args(argv)
     change = _change(args.change)
+    base = FIDELITIES[args.base] if args.base else SolverSettings()
     rotor = get_rotor("caradonna-tung")
     chord = float(rotor.chord_at_m(np.array([rotor.radius_m]))[0])  # the tip chord
     record = {"command": "python benchmarks/tip_cores.py " + " ".join(argv), "machine": machine(),
-              **source_revision(), "change": change, "collective_deg": args.collective,
+              **source_revision(), "base": args.base or "solver defaults", "change": change,
+              "collective_deg": args.collective,
               "revolutions": args.revolutions, "cases": []}
     for text in args.case:
         dpsi, cap = _case(text)
-        settings = SolverSettings(**{**change, "dpsi_deg": dpsi, "max_particles_per_ring": cap})
+        settings = base.with_(**{**change, "dpsi_deg": dpsi, "max_particles_per_ring": cap})
         sim = Simulation(rotor, args.collective, settings)
         sim.run(args.revolutions)
         st = sim.state

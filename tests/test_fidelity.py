@@ -148,3 +148,27 @@ def test_fidelity_command_refuses_a_reference_without_ct(tmp_path, capsys):
     path.write_text(json.dumps({"something": 1}))
     assert main(["fidelity", "--presets", "short-wake", "--reference-json", str(path)]) == 2
     assert "reference_json" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name, ct, increment, slope", [("default", 0.05, 0.15, 0.10), ("fast", 0.10, 0.30, None)])
+def test_the_target_presets_keep_their_accuracy_against_the_solver_at_its_defaults(name, ct, increment, slope):
+    """`default` and `fast` measured as `rotor-gym fidelity` measures them (70 revolutions,
+    the mean of 11-70) against the committed reference, the solver at its defaults: within
+    the issue's targets on C_T out of ground effect, the ground-effect increment at z/R 1.5,
+    1.0 and 0.75 and (default) the collective slope. A change to the solver that moves a
+    preset off the physics it was chosen to carry fails here; a change of the defaults needs
+    a new reference (benchmarks/fidelity_reference.py), which this checks by its settings."""
+    from pathlib import Path
+
+    from rotor_gym.solver.settings import SolverSettings
+
+    record = json.loads((Path(__file__).resolve().parents[1] / "benchmarks" / "results"
+                         / "fidelity_reference.json").read_text())
+    defaults = SolverSettings()
+    assert all(getattr(defaults, k) == v for k, v in record["change"].items()), "the defaults moved from the reference's"
+    m = measure_against(FIDELITIES[name], record["reference"])
+    e = m["error"]
+    assert abs(e["CT_oge"]) < ct, e
+    assert all(abs(e["increment"][h]) < increment for h in ("1.5", "1", "0.75")), e
+    if slope is not None:
+        assert abs(e["collective_slope"]) < slope, e

@@ -3,7 +3,8 @@
 The wake's far part sets the inflow through the disk (its induced velocity at the rotor)
 and, in ground effect, the wall jet; it does not need the resolution of the near wake,
 whose tip vortex passes the next blade. Particles whose age passes `merge_age_revs`
-are merged in groups: those of one blade and one span strip that left the trailing edge
+(in the strips inboard of the outermost, `inboard_merge_age_revs` when it is set: the
+inboard sheet can be merged long before the tip vortex) are merged in groups: those of one blade and one span strip that left the trailing edge
 within the same `merge_steps` time steps (a piece of the wake of length ~ merge_steps
 azimuth steps along the stream and one strip across it). A group of particles i becomes
 one particle with

@@ -232,6 +232,26 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment(task):
         assert m["is_success"] and m["touchdown_speed_m_s"] <= v_safe, m
 
 
+def test_the_policy_retrained_on_todays_default_lands_softly_calm_and_in_gusts():
+    """Seed 0 trained again, both stages, on the default preset of today (the tip vortex
+    resolved, the inboard sheet merged early: agents/results/retrained_default/), flown on
+    its own preset: it touches down softly on the first evaluation seeds, calm and in gusts."""
+    from pathlib import Path
+
+    from rotor_gym.evaluation import SB3Policy
+
+    from agents.evaluate import evaluation_env
+
+    retrained = Path(__file__).resolve().parents[2] / "agents" / "results" / "retrained_default" / "ppo_seed0_gusts"
+    assert json.loads((retrained / "run.json").read_text())["env_kwargs"]["fidelity"] == "default"
+    for task in ({}, {"gust_max_m_s": 1.0, "mass_variation": 0.1}):
+        env_id, kwargs = evaluation_env(retrained / "model.zip", None, task)
+        env = gym.make(env_id, **kwargs)
+        policy = SB3Policy(retrained / "model.zip", retrained / "vecnormalize.pkl", env=env)
+        m = run_episode(env, policy, seed=1000)
+        assert m["is_success"] and m["touchdown_speed_m_s"] <= env.unwrapped.config.safe_touchdown_m_s, m
+
+
 def test_the_shipped_policy_lands_at_half_the_step():
     """The shipped model, trained at coarse-tip's 30 deg step, flown at half-step (15 deg, the
     preset that carries the ground effect at z/R 1.5) with its decisions' flight time kept:

@@ -210,19 +210,24 @@ def test_report_merges_tables_of_the_same_seeds_only(tmp_path):
 
 
 @pytest.mark.parametrize("task", [{}, {"gust_max_m_s": 1.0, "mass_variation": 0.1}], ids=["calm", "gusts"])
-def test_the_shipped_policy_still_lands_softly_in_this_environment(task):
+@pytest.mark.parametrize("model", ["ppo_seed0_gusts", "retrained_default/ppo_seed0_gusts"], ids=["shipped", "retrained"])
+def test_the_shipped_policy_still_lands_softly_in_this_environment(model, task):
     """The shipped model (seed 0 trained in calm air, then in gusts: ppo_seed0_gusts) against
     the current environment, calm and in the harder variant: a change to the physics or the
     observations that the policy was not trained for shows up here. It was trained on the
     `default` preset of its commits, `coarse-tip` now, and is flown on today's `default`
-    (the tip vortex resolved, the inboard sheet merged early), which it has not seen."""
+    (the tip vortex resolved, the inboard sheet merged early), which it has not seen. Seed 0
+    trained again, both stages, on today's `default` (agents/results/retrained_default/) is
+    flown the same way on its own preset."""
     from pathlib import Path
 
     from rotor_gym.evaluation import SB3Policy
 
     from agents.evaluate import evaluation_env
 
-    shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / "ppo_seed0_gusts"
+    shipped = Path(__file__).resolve().parents[2] / "agents" / "results" / model
+    if model.startswith("retrained_default"):
+        assert json.loads((shipped / "run.json").read_text())["env_kwargs"]["fidelity"] == "default"
     env_id, kwargs = evaluation_env(shipped / "model.zip", None, task)  # its preset and decision interval
     env = gym.make(env_id, **kwargs)
     policy = SB3Policy(shipped / "model.zip", shipped / "vecnormalize.pkl", env=env)  # the final model
@@ -230,26 +235,6 @@ def test_the_shipped_policy_still_lands_softly_in_this_environment(task):
     for seed in (1000, 1001):  # the first evaluation seeds
         m = run_episode(env, policy, seed=seed)
         assert m["is_success"] and m["touchdown_speed_m_s"] <= v_safe, m
-
-
-def test_the_policy_retrained_on_todays_default_lands_softly_calm_and_in_gusts():
-    """Seed 0 trained again, both stages, on the default preset of today (the tip vortex
-    resolved, the inboard sheet merged early: agents/results/retrained_default/), flown on
-    its own preset: it touches down softly on the first evaluation seeds, calm and in gusts."""
-    from pathlib import Path
-
-    from rotor_gym.evaluation import SB3Policy
-
-    from agents.evaluate import evaluation_env
-
-    retrained = Path(__file__).resolve().parents[2] / "agents" / "results" / "retrained_default" / "ppo_seed0_gusts"
-    assert json.loads((retrained / "run.json").read_text())["env_kwargs"]["fidelity"] == "default"
-    for task in ({}, {"gust_max_m_s": 1.0, "mass_variation": 0.1}):
-        env_id, kwargs = evaluation_env(retrained / "model.zip", None, task)
-        env = gym.make(env_id, **kwargs)
-        policy = SB3Policy(retrained / "model.zip", retrained / "vecnormalize.pkl", env=env)
-        m = run_episode(env, policy, seed=1000)
-        assert m["is_success"] and m["touchdown_speed_m_s"] <= env.unwrapped.config.safe_touchdown_m_s, m
 
 
 def test_the_shipped_policy_lands_at_half_the_step():

@@ -4,10 +4,10 @@ The wake's far part sets the inflow through the disk (its induced velocity at th
 and, in ground effect, the wall jet; it does not need the resolution of the near wake,
 whose tip vortex passes the next blade. Particles whose age passes `merge_age_revs`
 (in the strips inboard of the outermost, `inboard_merge_age_revs` when it is set: the
-inboard sheet can be merged long before the tip vortex) are merged in groups: those of one blade and one span strip that left the trailing edge
-within the same `merge_steps` time steps (a piece of the wake of length ~ merge_steps
-azimuth steps along the stream and one strip across it). A group of particles i becomes
-one particle with
+inboard sheet can be merged long before the tip vortex) are merged in groups: those of
+one blade and one span strip that left the trailing edge within the same `merge_steps` time
+steps (a piece of the wake of length ~ merge_steps azimuth steps along the stream and one
+strip across it). A group of particles i becomes one particle with
 
     alpha     = sum_i alpha_i                               (total vorticity: exact)
     x         = sum_i w_i x_i,  w_i = |alpha_i| / sum |alpha|  (centre of vorticity)
